@@ -1,0 +1,1 @@
+"""ParamSkill: the paper's goal-parameterised visuomotor policy as a LeRobot plugin."""

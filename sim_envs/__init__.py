@@ -1,0 +1,1 @@
+"""MuJoCo environments of the paper (pure gymnasium, no LeRobot)."""
