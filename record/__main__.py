@@ -1,0 +1,5 @@
+import sys
+
+from record.cli import main
+
+sys.exit(main())
