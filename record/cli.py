@@ -49,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--storage",
         default="images",
         choices=["images", "video"],
-        help="images: lossless PNG/TIFF in parquet, fastest to train on; video: smaller, lossy (default: images)",
+        help="images: lossless PNG/TIFF, fastest to read; video: smaller, lossy (default: images)",
     )
     rec.add_argument(
         "--resume", action="store_true", help="continue an existing dataset to the requested count"

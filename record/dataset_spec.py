@@ -91,7 +91,7 @@ def episode_frames(
     final_ee_pos: np.ndarray,
     task: str,
 ) -> list[dict]:
-    """Turn one expert rollout into ``add_frame`` dicts (the observation at t, the action at t, step results)."""
+    """One expert rollout as ``add_frame`` dicts: observation and action at t, then the step's results."""
     final = np.asarray(final_ee_pos, dtype=np.float32)
     return [
         {
