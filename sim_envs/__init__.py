@@ -1,1 +1,27 @@
-"""MuJoCo environments of the paper (pure gymnasium, no LeRobot)."""
+"""MuJoCo environments of the paper (pure gymnasium, no LeRobot).
+
+Importing this package registers the gym ids (LeRobot's forkserver eval workers rely on that):
+`sim_envs/Button2D-v0`, `sim_envs/ButtonPanel-v0`, `sim_envs/PegInsertion-v0`.
+"""
+
+import os
+
+# Offscreen MuJoCo rendering through EGL (osmesa and glfw do not work on headless CI machines).
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+# Tests never reach the Hub.
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
+
+from gymnasium.envs.registration import register, registry  # noqa: E402
+
+from sim_envs.goals import GOAL_SETS, goal_name, parse_goal, resolve_goals  # noqa: E402
+
+ENV_IDS = {
+    "sim_envs/Button2D-v0": ("sim_envs.button2d:Button2DEnv", 100),
+}
+
+for _env_id, (_entry_point, _max_steps) in ENV_IDS.items():
+    if _env_id not in registry:
+        register(id=_env_id, entry_point=_entry_point, max_episode_steps=_max_steps)
+
+__all__ = ["ENV_IDS", "GOAL_SETS", "goal_name", "parse_goal", "resolve_goals"]
