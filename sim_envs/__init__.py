@@ -18,6 +18,7 @@ from sim_envs.goals import GOAL_SETS, goal_name, parse_goal, resolve_goals  # no
 
 ENV_IDS = {
     "sim_envs/Button2D-v0": ("sim_envs.button2d:Button2DEnv", 100),
+    "sim_envs/ButtonPanel-v0": ("sim_envs.button_panel:ButtonPanelEnv", 100),
 }
 
 for _env_id, (_entry_point, _max_steps) in ENV_IDS.items():

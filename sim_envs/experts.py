@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from sim_envs.button2d import Button2DEnv
+from sim_envs.button_panel import ButtonPanelEnv
 
 
 def _capped(velocity: np.ndarray, max_norm: float) -> np.ndarray:
@@ -58,9 +59,62 @@ class Button2DExpert(Expert):
         return (speed * direction).astype(np.float32)
 
 
+class _WaypointExpert(Expert):
+    """Straight line to a waypoint (P-controlled, speed-capped), then a slow straight-down approach."""
+
+    gain = 0.5  # fraction of the remaining error closed per control step
+    switch_radius = 0.0015  # m: waypoint reached
+    final_speed = 0.06  # m/s cap for the downward phase
+    line_noise = 0.0  # std of the velocity noise on the line, as a fraction of max_speed
+
+    def _plan(self) -> tuple[np.ndarray, np.ndarray]:
+        """(waypoint above the goal, final point); draws the episode's noise."""
+        raise NotImplementedError
+
+    def reset(self) -> None:
+        self.waypoint, self.final = self._plan()
+        self.phase = 0
+
+    def act(self, obs: dict | None = None) -> np.ndarray:
+        pos = self.u.ee_pos.astype(np.float64)
+        vmax, dt = self.u.max_speed, self.u.control_dt
+        if self.phase == 0:
+            error = self.waypoint - pos
+            dist = float(np.linalg.norm(error))
+            if dist > self.switch_radius:
+                velocity = _capped(error * self.gain / dt, vmax)
+                if self.line_noise:  # noise on the line that fades out near the waypoint
+                    fade = min(1.0, dist / 0.05)
+                    velocity = velocity + self.rng.normal(0.0, self.line_noise * vmax * fade, 3)
+                return _capped(velocity, vmax).astype(np.float32)
+            self.phase = 1
+        return _capped((self.final - pos) * self.gain / dt, self.final_speed).astype(np.float32)
+
+
+class ButtonPanelExpert(_WaypointExpert):
+    """Noisy straight line from the random start to above the button, then down to press (paper IV-A.2).
+
+    The press point has Gaussian noise (std `press_sigma`, clipped so the tip still lands on the cap).
+    """
+
+    press_sigma = 0.003
+    press_clip = 0.006
+    hover_height = 0.02  # m above the cap top
+    press_depth = 0.012  # m below the cap rest height: past the 6 mm threshold and the 10 mm travel end
+    line_noise = 0.1
+
+    def _plan(self) -> tuple[np.ndarray, np.ndarray]:
+        top = self.u.goal_point(self.u.goal)
+        xy = top[:2] + np.clip(self.rng.normal(0.0, self.press_sigma, 2), -self.press_clip, self.press_clip)
+        tip_on_cap = top[2] + self.u.tip_radius
+        return np.array([*xy, tip_on_cap + self.hover_height]), np.array([*xy, tip_on_cap - self.press_depth])
+
+
 def make_expert(env: gym.Env) -> Expert:
     """The scripted demonstrator matching `env` (a gym.make'd env or its unwrapped instance)."""
     u = env.unwrapped
     if isinstance(u, Button2DEnv):
         return Button2DExpert(env)
+    if isinstance(u, ButtonPanelEnv):
+        return ButtonPanelExpert(env)
     raise TypeError(f"no scripted expert for {type(u).__name__}")

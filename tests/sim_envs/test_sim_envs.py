@@ -216,10 +216,31 @@ def test_expert_is_deterministic_per_seed(env_id):
 
 @pytest.mark.parametrize("layout", ["grid", "shift", "column", "scramble", "clump"])
 @pytest.mark.parametrize("visual", ["buttons", "ducks"])
-def test_button2d_layouts_and_visuals(layout, visual):
-    env = make("sim_envs/Button2D-v0", layout=layout, visual=visual, goal_repr="pixel")
-    obs, _ = env.reset(seed=0)
+@pytest.mark.parametrize("env_id", ["sim_envs/Button2D-v0", "sim_envs/ButtonPanel-v0"])
+def test_button_layouts_and_visuals(env_id, layout, visual):
+    """Every arrangement renders, keeps goals apart in the image, and the expert still succeeds on it."""
+    env = make(env_id, layout=layout, visual=visual, goal_repr="pixel")
+    u = env.unwrapped
+    obs, _ = env.reset(seed=0, options={"goal": (2, 1)})
     assert obs["pixels"]["rgb"].std() > 0
+    taus = np.stack([u.goal_param_of(g) for g in u.all_goals])
+    gaps = np.linalg.norm(taus[:, None] - taus[None], axis=-1) + 1e3 * np.eye(len(taus))
+    assert gaps.min() > 3.0  # pixels
+    expert = make_expert(env)
+    expert.reset()
+    for _ in range(env.spec.max_episode_steps):
+        obs, _, terminated, truncated, info = env.step(expert.act(obs))
+        if terminated or truncated:
+            break
+    assert info["is_success"]
+    env.close()
+
+
+def test_button_panel_full_panel_goals():
+    env = make("sim_envs/ButtonPanel-v0", full_panel=True, goal_repr="onehot", render_images=False)
+    u = env.unwrapped
+    assert len(u.all_goals) == 16 and u.goal_param_of((3, 3)).shape == (16,)
+    assert len(make("sim_envs/ButtonPanel-v0").unwrapped.all_goals) == 9
     env.close()
 
 
