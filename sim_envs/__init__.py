@@ -9,8 +9,6 @@ import os
 # Offscreen MuJoCo rendering through EGL (osmesa and glfw do not work on headless CI machines).
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-# Tests never reach the Hub.
-os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 from gymnasium.envs.registration import register, registry  # noqa: E402
 
@@ -19,10 +17,18 @@ from sim_envs.goals import GOAL_SETS, goal_name, parse_goal, resolve_goals  # no
 ENV_IDS = {
     "sim_envs/Button2D-v0": ("sim_envs.button2d:Button2DEnv", 100),
     "sim_envs/ButtonPanel-v0": ("sim_envs.button_panel:ButtonPanelEnv", 100),
+    "sim_envs/PegInsertion-v0": ("sim_envs.peg_insertion:PegInsertionEnv", 100),
+}
+
+# Short names used on the command line and in LeRobot env types (`paramskill_<name>`).
+ENV_NAMES = {
+    "button2d": "sim_envs/Button2D-v0",
+    "button": "sim_envs/ButtonPanel-v0",
+    "peg": "sim_envs/PegInsertion-v0",
 }
 
 for _env_id, (_entry_point, _max_steps) in ENV_IDS.items():
     if _env_id not in registry:
         register(id=_env_id, entry_point=_entry_point, max_episode_steps=_max_steps)
 
-__all__ = ["ENV_IDS", "GOAL_SETS", "goal_name", "parse_goal", "resolve_goals"]
+__all__ = ["ENV_IDS", "ENV_NAMES", "GOAL_SETS", "goal_name", "parse_goal", "resolve_goals"]

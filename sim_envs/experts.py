@@ -14,6 +14,7 @@ import numpy as np
 
 from sim_envs.button2d import Button2DEnv
 from sim_envs.button_panel import ButtonPanelEnv
+from sim_envs.peg_insertion import PegInsertionEnv
 
 
 def _capped(velocity: np.ndarray, max_norm: float) -> np.ndarray:
@@ -110,6 +111,19 @@ class ButtonPanelExpert(_WaypointExpert):
         return np.array([*xy, tip_on_cap + self.hover_height]), np.array([*xy, tip_on_cap - self.press_depth])
 
 
+class PegInsertionExpert(_WaypointExpert):
+    """Straight line from the random start to a waypoint of random height above the hole, then straight
+    down into it (paper IV-A.3); no noise on the final position (the clearance is only 3 mm)."""
+
+    waypoint_height = (0.02, 0.06)  # m above the board's top face
+    final_depth = 0.024  # m below the top face: past the success depth, 6 mm above the hole's bottom
+
+    def _plan(self) -> tuple[np.ndarray, np.ndarray]:
+        hole = self.u.goal_point(self.u.goal)
+        height = self.rng.uniform(*self.waypoint_height)
+        return hole + np.array([0.0, 0.0, height]), hole - np.array([0.0, 0.0, self.final_depth])
+
+
 def make_expert(env: gym.Env) -> Expert:
     """The scripted demonstrator matching `env` (a gym.make'd env or its unwrapped instance)."""
     u = env.unwrapped
@@ -117,4 +131,6 @@ def make_expert(env: gym.Env) -> Expert:
         return Button2DExpert(env)
     if isinstance(u, ButtonPanelEnv):
         return ButtonPanelExpert(env)
+    if isinstance(u, PegInsertionEnv):
+        return PegInsertionExpert(env)
     raise TypeError(f"no scripted expert for {type(u).__name__}")

@@ -12,7 +12,7 @@
     <headlight ambient="0.5 0.5 0.5" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
   </visual>
   <default>
-    <geom contype="1" conaffinity="1"/>
+    <geom contype="1" conaffinity="1" solref="0.01 1"/>
     <site group="5" size="0.002"/>
     <default class="button">
       <joint type="slide" axis="0 0 1" limited="true" range="-0.01 0" stiffness="400" springref="0.003"

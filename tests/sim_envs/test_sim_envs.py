@@ -151,12 +151,21 @@ def test_pixel_tau_matches_rendered_goal(env_id):
 
 
 def _assert_peg_outside_board_or_in_hole(u):
-    """The peg tip may only be below the board's top face (beyond contact softness) inside a hole."""
+    """The peg never passes into the board: its straight part only goes below the top face inside a hole
+    (or beside the board), and no peg contact is deeper than the contact softness."""
+    tol = 2.5e-3
+    m, d = u.model, u.data
     tip = u.ee_pos
-    if tip[2] < u.board_top - 2e-3:
+    outside = np.maximum(np.abs(tip[:2] - d.xpos[u._root][:2]) - u.board_half, 0.0)
+    over_board = np.linalg.norm(outside) < u.peg_radius - tol  # the peg's footprint overlaps the board's
+    if over_board and tip[2] < u.board_top - u.peg_radius - tol:  # below the rounded tip's own height
         offsets = np.array([u.goal_point(g)[:2] for g in u.all_goals]) - tip[:2]
-        inside = np.max(np.abs(offsets), axis=1) <= u.hole_half - u.peg_radius + 2e-3
+        inside = np.max(np.abs(offsets), axis=1) <= u.hole_half - u.peg_radius + tol
         assert inside.any(), f"peg tip {tip} went into the board"
+    peg = m.geom("peg").id
+    for c in d.contact[: d.ncon]:
+        if peg in (c.geom1, c.geom2):
+            assert c.dist > -tol, f"peg penetrates {m.geom(c.geom1 + c.geom2 - peg).name} by {-c.dist} m"
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
