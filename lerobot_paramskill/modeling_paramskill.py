@@ -123,10 +123,16 @@ class ParamSkillNet(nn.Module):
         return (goal - self.goal_center) / self.goal_half_span
 
     def _resize(self, image: Tensor) -> Tensor:
-        if tuple(image.shape[-2:]) == self.image_size:
+        h, w = image.shape[-2:]
+        th, tw = self.image_size
+        if (h, w) == (th, tw):
             return image
-        smaller = image.shape[-2] >= self.image_size[0] and image.shape[-1] >= self.image_size[1]
-        return F.interpolate(image, size=self.image_size, mode="area" if smaller else "bilinear")
+        if (h, w) == (2 * th, 2 * tw):
+            # Bilinear at exactly half size averages each 2x2 block (an exact box filter), and is ~4x
+            # faster on the CPU than avg_pool2d / "area".
+            return F.interpolate(image, size=self.image_size, mode="bilinear", align_corners=False)
+        downsampling = h > th or w > tw
+        return F.interpolate(image, size=self.image_size, mode="bilinear", antialias=downsampling)
 
     def _conv_features(self, rgb: Tensor, depth: Tensor | None) -> Tensor:
         x = F.relu(self.rgb_conv(rgb))
@@ -141,8 +147,8 @@ class ParamSkillNet(nn.Module):
         rgb = self._resize(rgb) * 2.0 - 1.0
         if self.use_depth:
             near, far = self.config.depth_range_mm
-            depth = torch.nan_to_num(depth.float(), nan=far, posinf=far, neginf=near)
-            depth = self._resize(depth.clamp(near, far))
+            depth = self._resize(depth.float())
+            depth = torch.nan_to_num(depth, nan=far, posinf=far, neginf=near).clamp(near, far)
             depth = (depth - near) * (2.0 / (far - near)) - 1.0
         return rgb, depth
 

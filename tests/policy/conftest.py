@@ -56,6 +56,7 @@ def build_dataset(
     with_depth: bool = True,
     goal_space: dict | None = None,
     seed: int = 0,
+    write_goal_space: bool = True,
 ) -> Path:
     """Record a synthetic dataset at `root` and write the recorder's `paramskill` block into info.json."""
     rng = np.random.default_rng(seed)
@@ -93,6 +94,8 @@ def build_dataset(
                 ds.add_frame(frame)
             ds.save_episode()
     ds.finalize()
+    if not write_goal_space:
+        return root
     # LeRobot 0.6.1's typed `DatasetInfo` refuses unknown keys (`meta.info["paramskill"] = ...` raises
     # and `write_info` would drop it), so the block goes into the JSON file with LeRobot's JSON writer.
     info_path = root / "meta" / "info.json"
