@@ -32,7 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--root", type=Path, help="local dataset folder (default: $HF_LEROBOT_HOME/<repo-id>)"
     )
     rec = parser.add_argument_group("recording")
-    rec.add_argument("--env", choices=sorted(sim_envs.ENV_IDS), help="environment to record")
+    rec.add_argument("--env", choices=sorted(sim_envs.ENV_NAMES), help="environment to record")
     rec.add_argument(
         "--goals",
         default="all",

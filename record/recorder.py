@@ -79,7 +79,7 @@ class RecordSummary:
 
 def make_env(config: RecordConfig, goals: list | None = None) -> gym.Env:
     return gym.make(
-        sim_envs.ENV_IDS[config.env],
+        sim_envs.ENV_NAMES[config.env],
         goal_repr=config.goal_repr,
         layout=config.layout,
         visual=config.visual,
@@ -93,7 +93,7 @@ def recording_info(config: RecordConfig, env: gym.Env, goals: list) -> Recording
     base = env.unwrapped
     return RecordingInfo(
         env=config.env,
-        gym_id=sim_envs.ENV_IDS[config.env],
+        gym_id=sim_envs.ENV_NAMES[config.env],
         goal_repr=config.goal_repr,
         layout=config.layout,
         visual=config.visual,

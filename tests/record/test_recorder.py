@@ -21,7 +21,7 @@ from record.recorder import RecordConfig, episode_seed, make_env, record, record
 from sim_envs.experts import make_expert
 from sim_envs.goals import parse_goal
 
-ENVS = sorted(sim_envs.ENV_IDS)
+ENVS = sorted(sim_envs.ENV_NAMES)
 REPO_ID = "paramskill/test"
 
 
@@ -53,7 +53,8 @@ def test_tiny_recording_has_declared_features(recorded):
             assert value.shape == (channels, height, width), key
             assert value.dtype == torch.float32, key
         else:
-            assert tuple(value.shape) == tuple(feature["shape"]), key
+            shape = tuple(feature["shape"])
+            assert tuple(value.shape) == ((), shape)[shape != (1,)], key  # LeRobot returns (1,) as scalars
             expected = torch.bool if feature["dtype"] == "bool" else torch.float32
             assert value.dtype == expected, key
     # The last frame of an expert episode is its successful end, and the aux target is where it ended.
