@@ -6,7 +6,8 @@
   <compiler angle="degree"/>
   <option timestep="0.01" gravity="0 0 0" integrator="implicitfast"/>
   <visual>
-    <quality shadowsize="0" offsamples="0"/>
+    <!-- No shadows or multisampling, coarse tessellation: llvmpipe renders 160x120 RGB-D in ~0.5 ms. -->
+    <quality shadowsize="0" offsamples="0" numslices="8" numstacks="4"/>
     <global offwidth="160" offheight="120"/>
     <headlight ambient="0.7 0.7 0.7" diffuse="0.3 0.3 0.3" specular="0 0 0"/>
   </visual>

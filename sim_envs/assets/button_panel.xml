@@ -1,13 +1,15 @@
 <!-- 3D button panel (paper IV-A.2): a 4x4 panel of spring-loaded push buttons and a velocity-servoed EE tip.
-     Each button is a body on a vertical slide joint with a preloaded spring and a 10 mm travel limit; only
+     Each button is a body on a vertical slide joint with a spring and a 10 mm travel limit; only
      contact with the tip moves it (caps do not collide with the panel, they sink into it when pressed).
-     Collision bits: panel/table 1, buttons 2, tip 3 (touches both).
+     Collision bits: panel/table contype 1 conaffinity 1; buttons 2/0; tip 1/3: the tip touches both, buttons
+     touch neither the panel nor each other.
      Visual variants: geom group 1 = button caps (visual="buttons"), group 2 = ducks (visual="ducks"). -->
 <mujoco model="button_panel">
   <compiler angle="degree"/>
   <option timestep="0.005" integrator="implicitfast"/>
   <visual>
-    <quality shadowsize="0" offsamples="0"/>
+    <!-- No shadows or multisampling, coarse tessellation: llvmpipe renders 160x120 RGB-D in ~0.5 ms. -->
+    <quality shadowsize="0" offsamples="0" numslices="8" numstacks="4"/>
     <global offwidth="160" offheight="120"/>
     <headlight ambient="0.5 0.5 0.5" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
   </visual>
@@ -15,18 +17,18 @@
     <geom contype="1" conaffinity="1" solref="0.01 1"/>
     <site group="5" size="0.002"/>
     <default class="button">
-      <joint type="slide" axis="0 0 1" limited="true" range="-0.01 0" stiffness="400" springref="0.003"
+      <!-- Rest at q = 0, 1 mm below the upper stop so no limit constraint is active at rest (speed). -->
+      <joint type="slide" axis="0 0 1" limited="true" range="-0.01 0.001" stiffness="400" springref="0"
              damping="4"/>
     </default>
     <default class="cap">
-      <geom type="cylinder" size="0.012 0.006" rgba="0.85 0.12 0.1 1" group="1" contype="2" conaffinity="2"/>
+      <geom type="cylinder" size="0.012 0.006" rgba="0.85 0.12 0.1 1" group="1" contype="2" conaffinity="0"/>
     </default>
     <default class="duck">
-      <geom type="ellipsoid" rgba="1 0.82 0.1 1" group="2" contype="2" conaffinity="2"/>
+      <geom type="ellipsoid" rgba="1 0.82 0.1 1" group="2" contype="2" conaffinity="0"/>
     </default>
   </default>
   <worldbody>
-    <light pos="0 0 1" dir="0 0 -1" directional="true" diffuse="0.3 0.3 0.3" castshadow="false"/>
     <geom name="table" type="plane" size="0.4 0.4 1" rgba="0.6 0.55 0.5 1"/>
     <camera name="top" pos="0 0 0.42" xyaxes="1 0 0 0 1 0" fovy="45"/>
     <body name="targets">
@@ -54,9 +56,9 @@
       <joint name="ee_y" type="slide" axis="0 1 0" limited="true" range="-0.2 0.2"/>
       <joint name="ee_z" type="slide" axis="0 0 1" limited="true" range="0.025 0.3"/>
       <inertial pos="0 0 0" mass="1" diaginertia="0.001 0.001 0.001"/>
-      <geom name="tip" type="sphere" size="0.007" rgba="0.85 0.85 0.88 1" contype="3" conaffinity="3"/>
+      <geom name="tip" type="sphere" size="0.007" rgba="0.85 0.85 0.88 1" contype="1" conaffinity="3"/>
       <geom name="finger" type="cylinder" fromto="0 0 0.006 0 0 0.04" size="0.005" rgba="0.3 0.3 0.32 1"
-            contype="3" conaffinity="3"/>
+            contype="1" conaffinity="3"/>
       <site name="ee"/>
     </body>
   </worldbody>

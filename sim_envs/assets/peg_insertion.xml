@@ -6,7 +6,8 @@
   <compiler angle="degree"/>
   <option timestep="0.005" integrator="implicitfast"/>
   <visual>
-    <quality shadowsize="0" offsamples="0"/>
+    <!-- No shadows or multisampling, coarse tessellation: llvmpipe renders 160x120 RGB-D in ~0.5 ms. -->
+    <quality shadowsize="0" offsamples="0" numslices="8" numstacks="4"/>
     <global offwidth="160" offheight="120"/>
     <headlight ambient="0.5 0.5 0.5" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
   </visual>
@@ -18,7 +19,6 @@
     </default>
   </default>
   <worldbody>
-    <light pos="0 0 1" dir="0 0 -1" directional="true" diffuse="0.3 0.3 0.3" castshadow="false"/>
     <geom name="table" type="plane" size="0.4 0.4 1" rgba="0.15 0.15 0.18 1"/>
     <camera name="top" pos="0 0 0.45" xyaxes="1 0 0 0 1 0" fovy="45"/>
     <body name="targets">
@@ -49,7 +49,7 @@
       <inertial pos="0 0 0.05" mass="1" diaginertia="0.001 0.001 0.001"/>
       <!-- A capsule: round 20 mm peg with a rounded tip (exact capsule-box collisions, no CCD). -->
       <geom name="peg" type="capsule" size="0.01 0.025" pos="0 0 0.035" rgba="0.75 0.75 0.8 1"/>
-      <geom name="gripper" type="box" size="0.022 0.012 0.01" pos="0 0 0.08" rgba="0.25 0.25 0.3 1"/>
+      <geom name="gripper" type="box" size="0.016 0.01 0.008" pos="0 0 0.078" rgba="0.25 0.25 0.3 1"/>
       <site name="ee"/>
     </body>
   </worldbody>
