@@ -313,8 +313,11 @@ class ParamSkillConfig(PreTrainedConfig):
         return None
 
     @property
-    def action_delta_indices(self) -> list:
-        return [0]
+    def action_delta_indices(self) -> None:
+        # None, not [0]: the batch's `action` is already the current frame's velocity, and in LeRobot 0.6.1
+        # any delta index makes the dataset re-read (and re-decode the images of) every queried row,
+        # which more than doubles the data-loading time per frame on image datasets.
+        return None
 
     @property
     def reward_delta_indices(self) -> None:

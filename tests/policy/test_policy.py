@@ -312,7 +312,7 @@ def test_presets():
     peg = ParamSkillConfig(device="cpu", loss_preset="peg", aux_weight=0.5)
     assert (peg.l1_weight, peg.l2_weight, peg.arccos_weight, peg.aux_weight) == (1.0, 1.0, 10.0, 0.5)
     assert cpu.observation_delta_indices is None and cpu.reward_delta_indices is None
-    assert cpu.action_delta_indices == [0] and cpu.get_scheduler_preset() is None
+    assert cpu.action_delta_indices is None and cpu.get_scheduler_preset() is None
     opt = cpu.get_optimizer_preset()
     assert isinstance(opt, NovoGradConfig) and opt.type == "novograd" and opt.lr == 5e-4
 
