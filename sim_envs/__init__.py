@@ -1,7 +1,8 @@
 """MuJoCo environments of the paper (pure gymnasium, no LeRobot).
 
 Importing this package registers the gym ids (LeRobot's forkserver eval workers rely on that):
-`sim_envs/Button2D-v0`, `sim_envs/ButtonPanel-v0`, `sim_envs/PegInsertion-v0`.
+`sim_envs/Button2D-v0`, `sim_envs/ButtonPanel-v0`, `sim_envs/PegInsertion-v0`. In a process that has not
+imported it, `gym.make("sim_envs:sim_envs/Button2D-v0")` imports it first. See README.md for the interface.
 """
 
 import os

@@ -61,11 +61,14 @@ class Button2DExpert(Expert):
 
 
 class _WaypointExpert(Expert):
-    """Straight line to a waypoint (P-controlled, speed-capped), then a slow straight-down approach."""
+    """Straight line to a waypoint (P-controlled, speed-capped), then a slow straight-down approach that
+    decelerates towards the final point but keeps creeping down at `creep_speed` until the env reports
+    success, so the episode ends almost at rest yet always completes against contact forces."""
 
     gain = 0.5  # fraction of the remaining error closed per control step
     switch_radius = 0.0015  # m: waypoint reached
     final_speed = 0.06  # m/s cap for the downward phase
+    creep_speed = 0.01  # m/s minimum downward speed command in the downward phase
     line_noise = 0.0  # std of the velocity noise on the line, as a fraction of max_speed
 
     def _plan(self) -> tuple[np.ndarray, np.ndarray]:
@@ -89,7 +92,9 @@ class _WaypointExpert(Expert):
                     velocity = velocity + self.rng.normal(0.0, self.line_noise * vmax * fade, 3)
                 return _capped(velocity, vmax).astype(np.float32)
             self.phase = 1
-        return _capped((self.final - pos) * self.gain / dt, self.final_speed).astype(np.float32)
+        velocity = (self.final - pos) * self.gain / dt
+        velocity[2] = min(velocity[2], -self.creep_speed)
+        return _capped(velocity, self.final_speed).astype(np.float32)
 
 
 class ButtonPanelExpert(_WaypointExpert):
@@ -101,7 +106,8 @@ class ButtonPanelExpert(_WaypointExpert):
     press_sigma = 0.003
     press_clip = 0.006
     hover_height = 0.02  # m above the cap top
-    press_depth = 0.012  # m below the cap rest height: past the 6 mm threshold and the 10 mm travel end
+    press_depth = 0.007  # m below the cap's rest height (threshold 6 mm): where the deceleration aims
+    creep_speed = 0.012  # m/s: the velocity servo then pushes with ~5 N, twice the spring force at 6 mm
     line_noise = 0.1
 
     def _plan(self) -> tuple[np.ndarray, np.ndarray]:
@@ -116,7 +122,7 @@ class PegInsertionExpert(_WaypointExpert):
     down into it (paper IV-A.3); no noise on the final position (the clearance is only 3 mm)."""
 
     waypoint_height = (0.02, 0.06)  # m above the board's top face
-    final_depth = 0.024  # m below the top face: past the success depth, 6 mm above the hole's bottom
+    final_depth = 0.022  # m below the top face: 2 mm past the success depth, 8 mm above the hole's bottom
 
     def _plan(self) -> tuple[np.ndarray, np.ndarray]:
         hole = self.u.goal_point(self.u.goal)

@@ -43,6 +43,7 @@ def test_observation_contract(env_id):
     # Depth is metric: every visible surface lies between the camera and the floor.
     cam_height = u.data.cam_xpos[u._camera][2]
     assert 0.0 < obs2["depth"].min() and obs2["depth"].max() <= cam_height + 1e-3
+    assert abs(obs2["depth"].max() - cam_height) < 1e-3  # the floor, parallel to the image plane
     assert np.array_equal(env.render(), obs2["pixels"]["rgb"])
     env.close()
 
@@ -253,8 +254,27 @@ def test_button_panel_full_panel_goals():
     env.close()
 
 
+def test_forkserver_vector_env():
+    """LeRobot evaluates in forkserver workers: each one imports sim_envs and builds its own EGL renderer."""
+    envs = gym.vector.AsyncVectorEnv(
+        [lambda: gym.make("sim_envs:sim_envs/ButtonPanel-v0", image_width=32, image_height=24)] * 2,
+        context="forkserver",
+    )
+    try:
+        obs, info = envs.reset(seed=[0, 1])
+        assert obs["pixels"]["rgb"].shape == (2, 24, 32, 3) and obs["pixels"]["rgb"].std() > 0
+        obs, *_, info = envs.step(np.zeros((2, 3), np.float32))
+        assert obs["depth"].shape == (2, 24, 32, 1) and "is_success" in info
+    finally:
+        envs.close()
+
+
 def test_unsupported_options_raise():
     with pytest.raises(ValueError, match="layout"):
         make("sim_envs/Button2D-v0", layout="spiral")
     with pytest.raises(ValueError, match="goal_repr"):
         make("sim_envs/Button2D-v0", goal_repr="words")
+    with pytest.raises(ValueError, match="valid layouts are: grid, shift"):
+        make("sim_envs/PegInsertion-v0", layout="column")
+    with pytest.raises(ValueError, match="visual"):
+        make("sim_envs/PegInsertion-v0", visual="ducks")
