@@ -10,6 +10,9 @@ import os
 # Offscreen MuJoCo rendering through EGL (osmesa and glfw do not work on headless CI machines).
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+# Mesa llvmpipe: rasterise in the calling thread. For 160x120 frames its worker threads cost more than they
+# save (measured 0.99 -> 0.41 ms per RGB-D frame on 2 cores) and they oversubscribe parallel eval workers.
+os.environ.setdefault("LP_NUM_THREADS", "0")
 
 from gymnasium.envs.registration import register, registry  # noqa: E402
 
