@@ -1,7 +1,8 @@
 """ParamSkill policy throughput on the CPU: training samples/s and select_action latency.
 
-Training step = forward + backward + NovoGrad step on a batch of 64 already-preprocessed 160x120
-RGB-D frames (data loading excluded), for the "cpu" vision preset and the paper-sized network, in one run.
+Training step = forward + backward + NovoGrad step on a batch of 64 already-preprocessed 160x120 RGB-D
+frames (data loading excluded), for the "cpu" vision preset and the paper-sized network, in one run;
+samples/s comes from the median step time (robust to other processes briefly taking the cores).
 select_action latency is measured at batch 1 (median over many calls).
 
     .venv/bin/python benchmarks/bench_policy.py [--threads 2] [--steps 30] [--calls 500]
@@ -64,10 +65,13 @@ def train_samples_per_s(policy: ParamSkillPolicy, steps: int, batch_size: int = 
 
     for _ in range(3):
         step()
-    start = time.perf_counter()
+    # Median step time: robust to other processes briefly competing for the 2 cores.
+    times = []
     for _ in range(steps):
+        start = time.perf_counter()
         step()
-    return steps * batch_size / (time.perf_counter() - start)
+        times.append(time.perf_counter() - start)
+    return batch_size / statistics.median(times)
 
 
 def select_action_ms(policy: ParamSkillPolicy, calls: int) -> float:

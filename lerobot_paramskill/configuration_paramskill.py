@@ -90,7 +90,8 @@ class ParamSkillConfig(PreTrainedConfig):
         depth_channels: Output channels of the first depth conv (paper 16).
         first_kernel: Kernel of both first convs (paper 7).
         first_stride: Stride of both first convs (paper 2).
-        fuse_channels: Output channels of the 1x1 conv fusing RGB and depth features (paper 32).
+        fuse_channels: Output channels of the 1x1 conv fusing RGB and depth features (paper 32; 0 drops
+            the 1x1 conv and the next conv mixes the concatenated features directly).
         conv_channels: Output channels of the following convs (paper [32, 32]); the last one is the number
             of spatial-softmax feature points (2 numbers each).
         conv_kernels: Kernel of each following conv (paper [3, 3]).
@@ -203,7 +204,9 @@ class ParamSkillConfig(PreTrainedConfig):
 
         if len(self.image_size) != 2 or min(self.image_size) < 1:
             raise ValueError(f"`image_size` must be [H, W] with positive entries, got {self.image_size}.")
-        for name in ("rgb_channels", "fuse_channels", "first_kernel", "first_stride", "aux_hidden_dim"):
+        if self.fuse_channels < 0:
+            raise ValueError(f"`fuse_channels` must be >= 0 (0: no 1x1 conv), got {self.fuse_channels}.")
+        for name in ("rgb_channels", "first_kernel", "first_stride", "aux_hidden_dim"):
             if getattr(self, name) < 1:
                 raise ValueError(f"`{name}` must be >= 1, got {getattr(self, name)}.")
         if self.use_depth and self.depth_channels < 1:

@@ -85,8 +85,11 @@ class ParamSkillNet(nn.Module):
                 1, config.depth_channels, config.first_kernel, config.first_stride, pad
             )
             first_out += config.depth_channels
-        layers: list[nn.Module] = [nn.Conv2d(first_out, config.fuse_channels, 1), nn.ReLU()]
-        in_ch = config.fuse_channels
+        layers: list[nn.Module] = []
+        in_ch = first_out
+        if config.fuse_channels > 0:  # 1x1 conv mixing the RGB and depth features
+            layers += [nn.Conv2d(first_out, config.fuse_channels, 1), nn.ReLU()]
+            in_ch = config.fuse_channels
         for ch, k, s in zip(config.conv_channels, config.conv_kernels, config.conv_strides, strict=True):
             layers += [nn.Conv2d(in_ch, ch, k, s, k // 2), nn.ReLU()]
             in_ch = ch
@@ -103,7 +106,7 @@ class ParamSkillNet(nn.Module):
             low = torch.tensor(config.goal_low, dtype=torch.float32)
             high = torch.tensor(config.goal_high, dtype=torch.float32)
             span = high - low
-            # A degenerate goal-space dimension (low == high) carries no information: map it to 0.
+            # A degenerate goal-space dimension (low == high) carries no information: only centre it.
             self.register_buffer("goal_center", (low + high) / 2, persistent=False)
             half_span = torch.where(span > 0, span / 2, torch.ones_like(span))
             self.register_buffer("goal_half_span", half_span, persistent=False)
