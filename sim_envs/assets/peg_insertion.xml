@@ -7,7 +7,7 @@
   <option timestep="0.005" integrator="implicitfast"/>
   <visual>
     <!-- No shadows or multisampling, coarse tessellation: llvmpipe renders 160x120 RGB-D in ~0.5 ms. -->
-    <quality shadowsize="0" offsamples="0" numslices="8" numstacks="4"/>
+    <quality shadowsize="0" offsamples="0" numslices="8" numstacks="4" numquads="1"/>
     <global offwidth="160" offheight="120"/>
     <headlight ambient="0.5 0.5 0.5" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
   </visual>
