@@ -125,11 +125,10 @@ class ParamSkillEnv(gym.Env):
             self.goal_param_names = [f"onehot_{i}" for i in range(n)]
 
         h, w = self.height, self.width
-        far = float(m.vis.map.zfar * m.stat.extent)  # depth never exceeds the far clipping plane
         self.observation_space = spaces.Dict(
             {
                 "pixels": spaces.Dict({"rgb": spaces.Box(0, 255, (h, w, 3), np.uint8)}),
-                "depth": spaces.Box(0.0, far, (h, w, 1), np.float32),
+                "depth": spaces.Box(0.0, np.inf, (h, w, 1), np.float32),  # metres
                 "agent_pos": spaces.Box(-10.0, 10.0, (HISTORY * self._dim,), np.float32),  # metres
                 "goal_param": spaces.Box(self.goal_space_low, self.goal_space_high, dtype=np.float32),
             }
