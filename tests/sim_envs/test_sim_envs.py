@@ -16,6 +16,7 @@ def make(env_id, **kwargs):
     return gym.make(env_id, **kwargs)
 
 
+@pytest.mark.filterwarnings("ignore:.*maximum value is infinity")  # depth: Box(0, inf) by contract
 @pytest.mark.parametrize("goal_repr", GOAL_REPRS)
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_check_env(env_id, goal_repr):
