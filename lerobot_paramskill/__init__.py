@@ -11,3 +11,4 @@ from .optim import NovoGradConfig
 __all__ = ["NovoGradConfig", "ParamSkillConfig"]
 
 # Environment registrations (`paramskill_*` env types) are imported below.
+from . import envs  # noqa: E402,F401

@@ -154,8 +154,13 @@ class ParamSkillEnv(gym.Env):
     def _is_success(self) -> bool:
         raise NotImplementedError
 
-    def task_description(self, goal: object) -> str:
+    def _describe(self, row: int, col: int) -> str:
+        """Plain-English task of the goal at (row, col); one distinct string per goal."""
         raise NotImplementedError
+
+    def task_description(self, goal: object | None = None) -> str:
+        """The task of `goal`, or of the current episode's goal (vector envs call it with no argument)."""
+        return self._describe(*parse_goal(self.goal if goal is None else goal, self.all_goals))
 
     # ----------------------------------------------------------------- goal parameter tau
     @property

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from sim_envs.base import ParamSkillEnv
-from sim_envs.goals import parse_goal
 
 
 class Button2DEnv(ParamSkillEnv):
@@ -37,7 +36,6 @@ class Button2DEnv(ParamSkillEnv):
         speed = np.linalg.norm(self.data.qvel[self._ee_qvel])
         return bool(np.max(np.abs(offset)) <= self.square_half and speed < self.stop_speed)
 
-    def task_description(self, goal: object) -> str:
-        r, c = parse_goal(goal, self.all_goals)
+    def _describe(self, row: int, col: int) -> str:
         thing = "square" if self.visual == "buttons" else "duck"
-        return f"stop on the {thing} at row {r}, column {c}"
+        return f"stop on the {thing} at row {row}, column {col}"

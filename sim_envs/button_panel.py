@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from sim_envs.base import ParamSkillEnv
-from sim_envs.goals import Goal, parse_goal
+from sim_envs.goals import Goal
 
 
 class ButtonPanelEnv(ParamSkillEnv):
@@ -52,7 +52,6 @@ class ButtonPanelEnv(ParamSkillEnv):
         target = self.physical_goals.index(self.goal)
         return bool(pressed[target] and pressed.sum() == 1)
 
-    def task_description(self, goal: object) -> str:
-        r, c = parse_goal(goal, self.all_goals)
+    def _describe(self, row: int, col: int) -> str:
         thing = "button" if self.visual == "buttons" else "duck"
-        return f"press the {thing} at row {r}, column {c}"
+        return f"press the {thing} at row {row}, column {col}"

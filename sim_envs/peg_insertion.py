@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from sim_envs.base import ParamSkillEnv
-from sim_envs.goals import parse_goal
 
 
 class PegInsertionEnv(ParamSkillEnv):
@@ -40,6 +39,5 @@ class PegInsertionEnv(ParamSkillEnv):
         inside = np.max(np.abs(tip[:2] - hole[:2])) <= self.hole_half
         return bool(inside and tip[2] <= hole[2] - self.insert_depth)
 
-    def task_description(self, goal: object) -> str:
-        r, c = parse_goal(goal, self.all_goals)
-        return f"insert the peg into the hole at row {r}, column {c}"
+    def _describe(self, row: int, col: int) -> str:
+        return f"insert the peg into the hole at row {row}, column {col}"

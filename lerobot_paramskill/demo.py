@@ -1,0 +1,124 @@
+"""The main job (`make demo`): record -> lerobot-train -> lerobot-eval on unseen goals, 2D button grid.
+
+It runs the same commands a user would type, prints each one first, and ends with the goal grid (seen goals
+marked), the unseen-goal success, a heat-map PNG and a rollout video. Steps whose output already exists are
+skipped, so an interrupted run continues where it stopped; `--fresh` starts over.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from lerobot_paramskill.results import GoalGridResult
+
+CONFIGS = Path(__file__).resolve().parent.parent / "configs"
+REPO_ID = "paramskill/demo_button2d_index"
+# Three goals spanning both grid axes: enough for index tau to reach the six others (paper Table 1).
+TRAIN_GOALS = "r0c0,r0c2,r2c0"
+
+
+def _bin(name: str) -> str:
+    return str(Path(sys.executable).with_name(name))
+
+
+def _run(step: str, cmd: list[str]) -> float:
+    print(f"\n=== {step} ===\n$ {shlex.join(cmd)}", flush=True)
+    start = time.monotonic()
+    subprocess.run(cmd, check=True)
+    return time.monotonic() - start
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="paramskill-demo", description=__doc__)
+    parser.add_argument("--output-dir", type=Path, default=Path("outputs/demo"))
+    parser.add_argument("--episodes-per-goal", type=int, default=50)
+    parser.add_argument("--steps", type=int, default=3000, help="training steps")
+    parser.add_argument("--eval-episodes", type=int, default=20, help="evaluation episodes per goal")
+    parser.add_argument("--fresh", action="store_true", help="delete earlier demo outputs first")
+    args = parser.parse_args(argv)
+
+    out: Path = args.output_dir
+    if args.fresh and out.exists():
+        shutil.rmtree(out)
+    dataset, train, evaluation = out / "dataset", out / "train", out / "eval"
+    timings: dict[str, float] = {}
+
+    record_cmd = [
+        _bin("paramskill-record"),
+        "--env",
+        "button2d",
+        "--goals",
+        TRAIN_GOALS,
+        "--episodes-per-goal",
+        str(args.episodes_per_goal),
+        "--repo-id",
+        REPO_ID,
+        "--root",
+        str(dataset),
+    ]
+    if dataset.exists():
+        record_cmd.append("--resume")
+    timings["record"] = _run("1/3 record demonstrations of 3 of the 9 goals", record_cmd)
+
+    model = train / "checkpoints" / "last" / "pretrained_model"
+    if not model.exists():
+        if train.exists():  # an interrupted training run: lerobot-train refuses an existing output dir
+            shutil.rmtree(train)
+        timings["train"] = _run(
+            "2/3 train ParamSkill with lerobot-train",
+            [
+                _bin("lerobot-train"),
+                f"--config_path={CONFIGS / 'button2d_index_cpu.json'}",
+                f"--dataset.repo_id={REPO_ID}",
+                f"--dataset.root={dataset}",
+                f"--output_dir={train}",
+                f"--steps={args.steps}",
+                "--policy.push_to_hub=false",
+            ],
+        )
+
+    if evaluation.exists():
+        shutil.rmtree(evaluation)
+    timings["eval"] = _run(
+        "3/3 evaluate on all 9 goals with lerobot-eval",
+        [
+            _bin("lerobot-eval"),
+            f"--policy.path={model}",
+            "--env.type=paramskill_button2d",
+            f"--eval.n_episodes={args.eval_episodes}",
+            "--eval.batch_size=10",
+            "--eval.use_async_envs=false",
+            f"--output_dir={evaluation}",
+            "--policy.device=cpu",
+        ],
+    )
+
+    eval_info = json.loads((evaluation / "eval_info.json").read_text())
+    result = GoalGridResult.from_eval_info(eval_info, TRAIN_GOALS.split(","))
+    heatmap = result.save_heatmap(out / "goal_grid.png", "ParamSkill, index tau, trained on 3 of 9 goals")
+    print("\n=== result: success per goal (2D button grid) ===")
+    print(result.table())
+    videos = sorted((evaluation / "videos").glob("*/*.mp4"))
+    print(f"\nheat-map: {heatmap}")
+    if videos:
+        print(f"rollout video (an unseen goal): {_unseen_video(videos, result)}")
+    print("time: " + ", ".join(f"{k} {v / 60:.1f} min" for k, v in timings.items()))
+    return 0
+
+
+def _unseen_video(videos: list[Path], result: GoalGridResult) -> Path:
+    for video in videos:
+        if video.parent.name.split("_")[0] in result.unseen:
+            return video
+    return videos[0]
+
+
+if __name__ == "__main__":
+    sys.exit(main())
