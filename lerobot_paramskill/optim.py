@@ -39,7 +39,7 @@ class NovoGradConfig(OptimizerConfig):
     def build(self, params: OptimizerParams) -> torch.optim.Optimizer:
         if isinstance(params, dict):
             params = list(params.values())
-        return NovoGrad(
+        optimizer = NovoGrad(
             params,
             lr=self.lr,
             betas=tuple(self.betas),
@@ -48,3 +48,8 @@ class NovoGradConfig(OptimizerConfig):
             weight_decouple=self.weight_decouple,
             grad_averaging=self.grad_averaging,
         )
+        # pytorch_optimizer adds the per-group `step` counter lazily at the first step; LeRobot's resume
+        # (`load_optimizer_state`) requires the fresh optimizer's param-group keys to match the saved ones.
+        for group in optimizer.param_groups:
+            group.setdefault("step", 0)
+        return optimizer

@@ -330,3 +330,22 @@ def test_novograd_preset_trains():
         loss.backward()
         optimizer.step()
     assert loss.item() < first
+
+
+def test_novograd_state_round_trips_through_lerobot_checkpoint_io(tmp_path):
+    """`lerobot-train --resume=true` reloads the optimizer into a fresh one with the same param-group keys."""
+    from lerobot.optim.optimizers import load_optimizer_state, save_optimizer_state
+
+    policy = _manual_policy()
+    optimizer = policy.config.get_optimizer_preset().build(policy.get_optim_params())
+    loss, _ = policy.forward(_synthetic_batch())
+    loss.backward()
+    optimizer.step()
+    save_optimizer_state(optimizer, tmp_path)
+    fresh = policy.config.get_optimizer_preset().build(policy.get_optim_params())
+    fresh = load_optimizer_state(fresh, tmp_path)
+    assert fresh.param_groups[0]["step"] == 1
+    saved, loaded = optimizer.state_dict()["state"], fresh.state_dict()["state"]
+    assert saved.keys() == loaded.keys()
+    for i in saved:
+        assert all(torch.equal(saved[i][k], loaded[i][k]) for k in saved[i])
