@@ -9,16 +9,18 @@ from lerobot.utils.constants import ACTION, OBS_STATE
 
 from .optim import NovoGradConfig
 
-# Vision presets. "cpu" is what a 2-core machine trains at >= 1000 samples/s; "paper" is the authors'
-# network at the paper's 160x120 input (for GPU users). Every value can be overridden field by field.
+# Vision presets. "paper" is the authors' network at the paper's 160x120 input (for GPU users: ~50 samples/s
+# on 2 CPU cores). "cpu" keeps its structure (own depth conv, 1x1 fuse, two 3x3 convs, 32 feature points)
+# at 80x60 with narrower early layers and a stride-2 second conv: ~1600 samples/s on 2 cores (batch 64,
+# forward + backward + NovoGrad; `benchmarks/bench_policy.py`). Every value can be overridden per field.
 VISION_PRESETS: dict[str, dict] = {
     "cpu": {
         "image_size": [60, 80],
         "rgb_channels": 16,
-        "depth_channels": 8,
+        "depth_channels": 16,
         "first_kernel": 5,
         "first_stride": 2,
-        "fuse_channels": 32,
+        "fuse_channels": 16,
         "conv_channels": [32, 32],
         "conv_kernels": [3, 3],
         "conv_strides": [2, 1],
