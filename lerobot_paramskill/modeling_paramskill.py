@@ -294,7 +294,11 @@ class ParamSkillPolicy(PreTrainedPolicy):
         cfg = self.config
         depth = batch[cfg.depth_key] if cfg.use_depth else None
         goal = batch[cfg.goal_key] if self.model.use_goal else None
-        return self.model(batch[cfg.rgb_key], depth, batch[OBS_STATE], goal)
+        state = batch[OBS_STATE]
+        if goal is not None and goal.ndim == state.ndim - 1:
+            # LeRobot's to_batch_processor batches only state and image keys of a single observation.
+            goal = goal.unsqueeze(0)
+        return self.model(batch[cfg.rgb_key], depth, state, goal)
 
     @torch.no_grad()
     def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs) -> Tensor:

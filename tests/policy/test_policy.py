@@ -349,3 +349,16 @@ def test_novograd_state_round_trips_through_lerobot_checkpoint_io(tmp_path):
     assert saved.keys() == loaded.keys()
     for i in saved:
         assert all(torch.equal(saved[i][k], loaded[i][k]) for k in saved[i])
+
+
+def test_single_unbatched_observation_through_processors(dataset_root):
+    """A robot loop hands one unbatched observation; LeRobot's to_batch_processor leaves tau 1-D."""
+    policy, pre, post, _ = _policy_and_processors(dataset_root)
+    obs = {
+        "observation.images.rgb": torch.rand(3, 120, 160),
+        "observation.images.depth": torch.full((1, 120, 160), 530.0),
+        "observation.state": torch.zeros(15),
+        "observation.goal_param": torch.tensor([1.0, 1.0]),
+    }
+    action = post(policy.select_action(pre(obs)))
+    assert action.shape == (1, 3) and torch.isfinite(action).all()
