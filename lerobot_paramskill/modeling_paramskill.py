@@ -5,9 +5,7 @@ velocity, auxiliary final-position prediction). `ParamSkillPolicy` wraps it for 
 goal space, assembles the loss and implements `select_action`.
 """
 
-import json
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -172,36 +170,16 @@ class ParamSkillNet(nn.Module):
 
 
 def goal_space_from_dataset_meta(dataset_meta: Any, goal_key: str) -> tuple[list[float], list[float]] | None:
-    """Find the goal space's bounds in a dataset's metadata, or None.
+    """The goal space's bounds recorded by `paramskill-record`, or None.
 
-    Looked up, in order: `info["paramskill"]["goal_space"]` on the metadata object (dict-like `info`),
-    `features[goal_key]["info"]["goal_space"]`, and the raw `meta/info.json` under `dataset_meta.root`
-    (LeRobot 0.6.1's typed `DatasetInfo` drops unknown top-level keys when it loads `info.json`, so the
-    `paramskill` block written by the recorder is only visible in the file itself).
+    They live in the goal feature's own `info` dict (`features[goal_key]["info"]["paramskill"]`): LeRobot
+    keeps a feature's `info` but drops unknown top-level keys of `meta/info.json` when it rewrites it.
     """
-
-    def _bounds(block: Any) -> tuple[list[float], list[float]] | None:
-        if isinstance(block, dict) and "low" in block and "high" in block:
-            return [float(v) for v in block["low"]], [float(v) for v in block["high"]]
+    feature = (getattr(dataset_meta, "features", None) or {}).get(goal_key) or {}
+    recording = (feature.get("info") or {}).get("paramskill") or {}
+    if "goal_space_low" not in recording or "goal_space_high" not in recording:
         return None
-
-    info = getattr(dataset_meta, "info", None)
-    if isinstance(info, dict) or hasattr(info, "get"):
-        try:
-            block = info.get("paramskill")
-        except Exception:  # noqa: BLE001  (typed info objects may refuse unknown keys)
-            block = None
-        if isinstance(block, dict) and (found := _bounds(block.get("goal_space"))):
-            return found
-    features = getattr(dataset_meta, "features", None) or {}
-    if found := _bounds(((features.get(goal_key) or {}).get("info") or {}).get("goal_space")):
-        return found
-    root = getattr(dataset_meta, "root", None)
-    if root is not None and (path := Path(root) / "meta" / "info.json").is_file():
-        raw = json.loads(path.read_text())
-        if found := _bounds((raw.get("paramskill") or {}).get("goal_space")):
-            return found
-    return None
+    return [float(v) for v in recording["goal_space_low"]], [float(v) for v in recording["goal_space_high"]]
 
 
 def _affine_from_stats(stats: dict | None, mode: NormalizationMode, dim: int) -> tuple[Tensor, Tensor]:
@@ -259,7 +237,7 @@ class ParamSkillPolicy(PreTrainedPolicy):
             if bounds is None:
                 raise ValueError(
                     "ParamSkill normalises tau from the whole goal space, which was not found: the dataset "
-                    "metadata has no `paramskill.goal_space` block. Pass the bounds explicitly, e.g. "
+                    "metadata has no goal space recorded by paramskill-record. Pass the bounds, e.g. "
                     "--policy.goal_low='[0,0]' --policy.goal_high='[2,2]' (or --policy.use_goal=false)."
                 )
             config.goal_low, config.goal_high = bounds

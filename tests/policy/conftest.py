@@ -5,14 +5,12 @@ tau = (row, col) on a 3x3 grid, at constant speed, then rests; the goal square i
 The velocity is therefore a learnable function of (position history, tau).
 """
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 from lerobot.datasets import LeRobotDataset
-from lerobot.utils.io_utils import write_json
 
 H, W = 120, 160
 HISTORY = 5
@@ -26,7 +24,7 @@ def goal_position(row: float, col: float) -> np.ndarray:
     return np.array([0.4 + 0.1 * col, -0.1 + 0.1 * row, 0.2], dtype=np.float32)
 
 
-def make_features(with_depth: bool = True) -> dict:
+def make_features(with_depth: bool = True, with_goal_space: bool = True) -> dict:
     features = {
         "observation.images.rgb": {
             "dtype": "image",
@@ -38,6 +36,10 @@ def make_features(with_depth: bool = True) -> dict:
         "action": {"dtype": "float32", "shape": (3,), "names": ["vx", "vy", "vz"]},
         "final_ee_pos": {"dtype": "float32", "shape": (3,), "names": ["x", "y", "z"]},
     }
+    if with_goal_space:  # where paramskill-record stores the whole goal space
+        features["observation.goal_param"]["info"] = {
+            "paramskill": {"goal_space_low": GOAL_LOW, "goal_space_high": GOAL_HIGH}
+        }
     if with_depth:
         features["observation.images.depth"] = {
             "dtype": "image",
@@ -54,14 +56,13 @@ def build_dataset(
     episodes_per_goal: int = 2,
     frames: int = 12,
     with_depth: bool = True,
-    goal_space: dict | None = None,
     seed: int = 0,
     write_goal_space: bool = True,
 ) -> Path:
-    """Record a synthetic dataset at `root` and write the recorder's `paramskill` block into info.json."""
+    """Record a synthetic dataset at `root`, with the goal space as paramskill-record writes it."""
     rng = np.random.default_rng(seed)
     ds = LeRobotDataset.create(
-        REPO_ID, fps=10, features=make_features(with_depth), root=root, use_videos=False
+        REPO_ID, fps=10, features=make_features(with_depth, write_goal_space), root=root, use_videos=False
     )
     for row, col in goals:
         goal = goal_position(row, col)
@@ -94,21 +95,6 @@ def build_dataset(
                 ds.add_frame(frame)
             ds.save_episode()
     ds.finalize()
-    if not write_goal_space:
-        return root
-    # LeRobot 0.6.1's typed `DatasetInfo` refuses unknown keys (`meta.info["paramskill"] = ...` raises
-    # and `write_info` would drop it), so the block goes into the JSON file with LeRobot's JSON writer.
-    info_path = root / "meta" / "info.json"
-    raw = json.loads(info_path.read_text())
-    raw["paramskill"] = (
-        goal_space
-        if goal_space is not None
-        else {
-            "goal_space": {"low": GOAL_LOW, "high": GOAL_HIGH},
-            "goal_param": "index",
-        }
-    )
-    write_json(raw, info_path)
     return root
 
 
