@@ -74,6 +74,12 @@ class ParamSkillConfig(PreTrainedConfig):
         # Goal conditioning.
         use_goal: False removes tau from every module (the paper's "ablated" baseline).
         aux_use_goal: Feed tau into the auxiliary module too (the paper found this generalises better).
+        aux_goal_skip: Add a linear path from tau to the auxiliary prediction (beyond the paper). The final
+            pose is an affine function of index or pixel tau on a fixed grid, so this path extrapolates to
+            goals outside the training subset where the MLP alone only interpolates.
+        control_relative_goal: Also feed the control module the predicted final position minus the current
+            one (beyond the paper): the velocity toward a target depends mostly on that offset, which a few
+            training goals already cover in every direction.
         goal_low: Lower corner of the WHOLE goal space, one value per tau dimension.
         goal_high: Upper corner of the whole goal space. Tau is mapped linearly from [goal_low, goal_high]
             to [-1, 1] inside the network. When both are None they are read from the dataset metadata
@@ -142,6 +148,8 @@ class ParamSkillConfig(PreTrainedConfig):
     # Goal conditioning.
     use_goal: bool = True
     aux_use_goal: bool = True
+    aux_goal_skip: bool = False
+    control_relative_goal: bool = False
     goal_low: list[float] | None = None
     goal_high: list[float] | None = None
 

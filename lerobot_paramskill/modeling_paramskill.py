@@ -111,8 +111,13 @@ class ParamSkillNet(nn.Module):
         aux_goal_dim = goal_dim if (self.use_goal and config.aux_use_goal) else 0
         ctrl_goal_dim = goal_dim if self.use_goal else 0
         self.aux = _mlp(n_points + aux_goal_dim, [config.aux_hidden_dim], action_dim, config.output_init_std)
+        self.aux_goal_skip = (
+            nn.Linear(goal_dim, action_dim) if (self.use_goal and config.aux_goal_skip) else None
+        )
+        self.control_relative_goal = config.control_relative_goal
+        relative_dim = action_dim if self.control_relative_goal else 0
         self.control = _mlp(
-            n_points + state_dim + ctrl_goal_dim + action_dim,
+            n_points + state_dim + ctrl_goal_dim + action_dim + relative_dim,
             list(config.control_hidden_dims),
             action_dim,
             config.output_init_std,
@@ -160,7 +165,12 @@ class ParamSkillNet(nn.Module):
         points = self.spatial_softmax(self._conv_features(rgb, depth))
         tau = self.normalize_goal(goal) if self.use_goal else None
         aux = self.aux(torch.cat([points, tau], dim=-1) if self.aux_use_goal else points)
+        if self.aux_goal_skip is not None:
+            aux = aux + self.aux_goal_skip(tau)
         control_in = [points, state] + ([tau] if self.use_goal else []) + [aux]
+        if self.control_relative_goal:
+            # aux and the newest position (first d numbers of the state) share one normalised frame.
+            control_in.append(aux - state[:, : aux.shape[-1]])
         velocity = self.control(torch.cat(control_in, dim=-1))
         return velocity, aux
 

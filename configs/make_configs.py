@@ -1,0 +1,62 @@
+"""Writes the `lerobot-train --config_path=configs/<env>_<tau>_<size>.json` presets (run after editing).
+
+Each preset is a partial LeRobot TrainPipelineConfig: the dataset is given on the command line
+(`--dataset.repo_id=... --dataset.root=...`), recorded with the same env, `--goal-repr` and image size.
+
+- `cpu`: 80x60 images (record with `--image-width 80 --image-height 60`), the CPU vision preset; minutes on
+  a 2-core machine.
+- `paper`: the paper's 160x120 images and network, 50 epochs of 9 goals x 100 demos; for a GPU.
+- tau variants: `index`, `pixel`, `onehot` (record with that `--goal-repr`) and `ablated` (no goal input,
+  the paper's baseline; any recording).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ENVS = {"button2d": "buttons", "button": "buttons", "peg": "peg"}  # env -> loss preset of the paper
+TAUS = ("index", "pixel", "onehot", "ablated")
+SIZES = {
+    "cpu": {"vision_preset": "cpu", "image": (80, 60), "steps": 3000},
+    "paper": {"vision_preset": "paper", "image": (160, 120), "steps": 15000},
+}
+
+
+def preset(env: str, tau: str, size: str) -> dict:
+    spec = SIZES[size]
+    width, height = spec["image"]
+    return {
+        "policy": {
+            "type": "paramskill",
+            "vision_preset": spec["vision_preset"],
+            "loss_preset": ENVS[env],
+            "use_goal": tau != "ablated",
+            "push_to_hub": False,
+        },
+        "env": {
+            "type": f"paramskill_{env}",
+            "goal_repr": "index" if tau == "ablated" else tau,
+            "image_width": width,
+            "image_height": height,
+        },
+        "batch_size": 64,
+        "steps": spec["steps"],
+        "num_workers": 2,
+        "log_freq": 250,
+        "save_freq": spec["steps"],
+        "env_eval_freq": spec["steps"],
+        "eval": {"n_episodes": 10, "batch_size": 10, "use_async_envs": False},
+        "wandb": {"enable": False},
+    }
+
+
+def all_presets() -> dict[str, dict]:
+    return {f"{e}_{t}_{s}.json": preset(e, t, s) for e in ENVS for t in TAUS for s in SIZES}
+
+
+if __name__ == "__main__":
+    for name, config in all_presets().items():
+        (HERE / name).write_text(json.dumps(config, indent=2) + "\n")
+    print(f"wrote {len(all_presets())} presets to {HERE}")
