@@ -77,9 +77,11 @@ class ParamSkillConfig(PreTrainedConfig):
         aux_goal_skip: Add a linear path from tau to the auxiliary prediction (beyond the paper). The final
             pose is an affine function of index or pixel tau on a fixed grid, so this path extrapolates to
             goals outside the training subset where the MLP alone only interpolates.
-        control_relative_goal: Also feed the control module the predicted final position minus the current
-            one (beyond the paper): the velocity toward a target depends mostly on that offset, which a few
-            training goals already cover in every direction.
+        control_relative_goal: Feed the control module goal-relative inputs instead of absolute ones (beyond
+            the paper): the predicted final position minus the current one, and the position history
+            relative to the current position (tau and absolute positions are left out). The expert's
+            velocity depends on that offset alone, which a few training goals already cover in every
+            direction, so the control module no longer has to extrapolate to unseen goals.
         goal_low: Lower corner of the WHOLE goal space, one value per tau dimension.
         goal_high: Upper corner of the whole goal space. Tau is mapped linearly from [goal_low, goal_high]
             to [-1, 1] inside the network. When both are None they are read from the dataset metadata

@@ -115,9 +115,12 @@ class ParamSkillNet(nn.Module):
             nn.Linear(goal_dim, action_dim) if (self.use_goal and config.aux_goal_skip) else None
         )
         self.control_relative_goal = config.control_relative_goal
-        relative_dim = action_dim if self.control_relative_goal else 0
+        if self.control_relative_goal:  # offset to the predicted target + history relative to now
+            control_dim = n_points + action_dim + state_dim - action_dim
+        else:  # the paper: features, position history, tau, predicted final pose
+            control_dim = n_points + state_dim + ctrl_goal_dim + action_dim
         self.control = _mlp(
-            n_points + state_dim + ctrl_goal_dim + action_dim + relative_dim,
+            control_dim,
             list(config.control_hidden_dims),
             action_dim,
             config.output_init_std,
@@ -167,10 +170,14 @@ class ParamSkillNet(nn.Module):
         aux = self.aux(torch.cat([points, tau], dim=-1) if self.aux_use_goal else points)
         if self.aux_goal_skip is not None:
             aux = aux + self.aux_goal_skip(tau)
-        control_in = [points, state] + ([tau] if self.use_goal else []) + [aux]
         if self.control_relative_goal:
-            # aux and the newest position (first d numbers of the state) share one normalised frame.
-            control_in.append(aux - state[:, : aux.shape[-1]])
+            # aux and the positions of the history share one normalised frame; the newest comes first.
+            d = aux.shape[-1]
+            current = state[:, :d]
+            past = (state[:, d:].unflatten(-1, (-1, d)) - current.unsqueeze(1)).flatten(1)
+            control_in = [points, aux - current, past]
+        else:
+            control_in = [points, state] + ([tau] if self.use_goal else []) + [aux]
         velocity = self.control(torch.cat(control_in, dim=-1))
         return velocity, aux
 

@@ -362,3 +362,39 @@ def test_single_unbatched_observation_through_processors(dataset_root):
     }
     action = post(policy.select_action(pre(obs)))
     assert action.shape == (1, 3) and torch.isfinite(action).all()
+
+
+def test_goal_relative_control_is_translation_invariant():
+    """With control_relative_goal, moving the EE history and the predicted target together changes nothing."""
+    policy = _manual_policy(control_relative_goal=True, aux_goal_skip=True, output_init_std=0.5)
+    batch = _synthetic_batch(b=3)
+    rgb, depth, goal = (
+        batch["observation.images.rgb"],
+        batch["observation.images.depth"],
+        batch["observation.goal_param"],
+    )
+    velocity, aux = policy.model(rgb, depth, batch["observation.state"], goal)
+    shift = torch.tensor([0.3, -0.2, 0.1])
+    with torch.no_grad():
+        policy.model.aux_goal_skip.bias += shift
+    moved_velocity, moved_aux = policy.model(rgb, depth, batch["observation.state"] + shift.repeat(5), goal)
+    torch.testing.assert_close(moved_aux, aux + shift)
+    torch.testing.assert_close(moved_velocity, velocity)
+    # The paper's control module sees absolute positions and does move.
+    paper = _manual_policy(aux_goal_skip=True, output_init_std=0.5)
+    before, _ = paper.model(rgb, depth, batch["observation.state"], goal)
+    after, _ = paper.model(rgb, depth, batch["observation.state"] + shift.repeat(5), goal)
+    assert not torch.allclose(before, after)
+
+
+def test_aux_goal_skip_makes_aux_affine_in_tau():
+    policy = _manual_policy(aux_goal_skip=True, aux_use_goal=False, output_init_std=0.5)
+    batch = _synthetic_batch(b=1)
+    rgb, depth, state = (
+        batch["observation.images.rgb"],
+        batch["observation.images.depth"],
+        batch["observation.state"],
+    )
+    taus = torch.tensor([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]])
+    aux = torch.cat([policy.model(rgb, depth, state, tau[None])[1] for tau in taus])
+    torch.testing.assert_close(aux[3] - aux[2], aux[1] - aux[0])  # (1,1) = (0,1) + (1,0) - (0,0)
