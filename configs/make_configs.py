@@ -3,9 +3,10 @@
 Each preset is a partial LeRobot TrainPipelineConfig: the dataset is given on the command line
 (`--dataset.repo_id=... --dataset.root=...`), recorded with the same env, `--goal-repr` and image size.
 
-- `cpu`: 80x60 images (record with `--image-width 80 --image-height 60`), the CPU vision preset; minutes on
+- `cpu`: 80x60 images (record with `--image-width 80 --image-height 60`), the CPU vision preset and our
+  changes to the paper's network (goal-relative control inputs, a linear tau -> final-pose path); minutes on
   a 2-core machine.
-- `paper`: the paper's 160x120 images and network, 50 epochs of 9 goals x 100 demos; for a GPU.
+- `paper`: the paper's network, 160x120 images and 50 epochs of 9 goals x 100 demos; for a GPU.
 - tau variants: `index`, `pixel`, `onehot` (record with that `--goal-repr`) and `ablated` (no goal input,
   the paper's baseline; any recording).
 """
@@ -19,8 +20,13 @@ HERE = Path(__file__).resolve().parent
 ENVS = {"button2d": "buttons", "button": "buttons", "peg": "peg"}  # env -> loss preset of the paper
 TAUS = ("index", "pixel", "onehot", "ablated")
 SIZES = {
-    "cpu": {"vision_preset": "cpu", "image": (80, 60), "steps": 3000},
-    "paper": {"vision_preset": "paper", "image": (160, 120), "steps": 15000},
+    "cpu": {
+        "vision_preset": "cpu",
+        "image": (80, 60),
+        "steps": 2000,
+        "network": {"control_relative_goal": True, "aux_goal_skip": True, "aux_use_goal": False},
+    },
+    "paper": {"vision_preset": "paper", "image": (160, 120), "steps": 15000, "network": {}},
 }
 
 
@@ -33,6 +39,7 @@ def preset(env: str, tau: str, size: str) -> dict:
             "vision_preset": spec["vision_preset"],
             "loss_preset": ENVS[env],
             "use_goal": tau != "ablated",
+            **spec["network"],
             "push_to_hub": False,
         },
         "env": {

@@ -20,8 +20,9 @@ from lerobot_paramskill.results import GoalGridResult
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 REPO_ID = "paramskill/demo_button2d_index"
-# Three goals spanning both grid axes: enough for index tau to reach the six others (paper Table 1).
+# Three goals spanning both grid axes: index tau must then extrapolate to the six others.
 TRAIN_GOALS = "r0c0,r0c2,r2c0"
+IMAGE_WIDTH, IMAGE_HEIGHT = 80, 60  # the CPU preset's camera size
 
 
 def _bin(name: str) -> str:
@@ -39,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="paramskill-demo", description=__doc__)
     parser.add_argument("--output-dir", type=Path, default=Path("outputs/demo"))
     parser.add_argument("--episodes-per-goal", type=int, default=50)
-    parser.add_argument("--steps", type=int, default=3000, help="training steps")
+    parser.add_argument("--steps", type=int, default=2000, help="training steps")
     parser.add_argument("--eval-episodes", type=int, default=20, help="evaluation episodes per goal")
     parser.add_argument("--fresh", action="store_true", help="delete earlier demo outputs first")
     args = parser.parse_args(argv)
@@ -92,6 +93,8 @@ def main(argv: list[str] | None = None) -> int:
             _bin("lerobot-eval"),
             f"--policy.path={model}",
             "--env.type=paramskill_button2d",
+            f"--env.image_width={IMAGE_WIDTH}",
+            f"--env.image_height={IMAGE_HEIGHT}",
             f"--eval.n_episodes={args.eval_episodes}",
             "--eval.batch_size=10",
             "--eval.use_async_envs=false",

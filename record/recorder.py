@@ -7,6 +7,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import datasets
 import gymnasium as gym
 import numpy as np
 from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
@@ -150,6 +151,7 @@ def _check_root(config: RecordConfig, info: RecordingInfo) -> None:
 
 def record(config: RecordConfig) -> RecordSummary:
     """Record ``episodes_per_goal`` successful expert episodes for each goal (round-robin over goals)."""
+    datasets.disable_progress_bars()  # LeRobot's per-episode `datasets` maps would bury our progress bar
     config.root = Path(config.root)
     probe = make_env(config)
     goals = resolve_goals(config.goals, probe.unwrapped.all_goals)

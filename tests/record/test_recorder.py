@@ -137,6 +137,7 @@ def _total_episodes(root: Path) -> int:
 def test_interrupted_recording_loads_and_resumes(tmp_path, sig):
     root = tmp_path / "interrupted"
     args = [sys.executable, "-m", "record", "--env", "button2d", "--repo-id", REPO_ID, "--root", str(root)]
+    args += ["--image-width", "80", "--image-height", "60"]  # small frames: the test is about commits
     proc = subprocess.Popen(
         [*args, "--episodes-per-goal", "100", "--commit-every", "0.3"], env=os.environ.copy()
     )
