@@ -158,6 +158,12 @@ class ParamSkillEnv(gym.Env):
         """Plain-English task of the goal at (row, col); one distinct string per goal."""
         raise NotImplementedError
 
+    @property
+    def task(self) -> str:
+        """The current goal's short name ("r0c2"); vector-env wrappers query it (a missing attribute
+        shuts down an async worker)."""
+        return goal_name(self.goal)
+
     def task_description(self, goal: object | None = None) -> str:
         """The task of `goal`, or of the current episode's goal (vector envs call it with no argument)."""
         return self._describe(*parse_goal(self.goal if goal is None else goal, self.all_goals))

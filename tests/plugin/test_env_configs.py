@@ -135,3 +135,19 @@ def test_config_presets_are_up_to_date():
 
     for name, preset in all_presets().items():
         assert json.loads((HERE / name).read_text()) == preset, f"{name}: run python configs/make_configs.py"
+
+
+def test_async_workers_answer_lerobots_attribute_checks():
+    """lerobot-eval queries `task` and `task_description`; a missing attribute kills an async worker."""
+    from lerobot.envs.utils import check_env_attributes_and_types
+
+    envs = make_env(make_env_config("paramskill_button2d", goals="r2c1"), n_envs=2, use_async_envs=True)
+    vec = envs["r2c1"][0]
+    try:
+        vec.reset(seed=[0, 1])
+        check_env_attributes_and_types(vec)
+        assert vec.get_attr("task") == ("r2c1", "r2c1")
+        assert vec.call("task_description") == ("stop on the square at row 2, column 1",) * 2
+        vec.step(np.zeros((2, 2), dtype=np.float32))  # the workers are still alive
+    finally:
+        vec.close()
