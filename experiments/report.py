@@ -1,0 +1,438 @@
+"""The results report: the paper's Fig. 5 and Table 1 from a sweep's results.jsonl, the paper's values beside.
+
+Every number in the markdown is computed here from results.jsonl (the paper's values are the only others,
+and are labelled as such); the page names the sweep command that produced the runs and how long they took.
+
+Example:
+    python -m experiments.report outputs/sweep/button2d --docs docs/results.md
+    python -m experiments.report outputs/sweep/button2d            # markdown to stdout, figures in <out>
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import shlex
+import statistics
+import sys
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from experiments.subsets import informative_subset
+from experiments.sweep import RESULTS_FILE, TAUS, load_results
+from sim_envs.goals import GRID_3X3, goal_name
+
+FULL = 100.0 - 1e-9  # "100% on all 9 goals"
+
+# The paper's numbers (Section IV and Table 1). "any": lowest k at which every subset tried reached 100% on
+# all 9 goals; "best": Table 1, the lowest k at which some (informative) subset did.
+PAPER: dict[str, dict[str, dict]] = {
+    "button2d": {
+        "index": {"any": 7, "best": 3, "text": "~7/9 for any subset, 3/9 for an informative subset"},
+        "pixel": {"best": 2, "text": "2/9 (Table 1), comparable to or better than index"},
+        "onehot": {"text": "reaches only the goals seen in training"},
+        "ablated": {"text": "~11% with one training square, worse with more"},
+    },
+    "button": {
+        "index": {"best": 6, "text": "6/9 (Table 1); trained on 3: 88% of unseen, 92% of all"},
+        "pixel": {"best": 4, "text": "4/9 (Table 1)"},
+    },
+    "peg": {"index": {"best": 3, "text": "3/9 (Table 1)"}},
+}
+ENV_TITLES = {"button2d": "2D button grid", "button": "3D button panel", "peg": "peg insertion"}
+
+
+def _informative_names(k: int) -> tuple[str, ...]:
+    return tuple(goal_name(g) for g in informative_subset(k, GRID_3X3))
+
+
+@dataclass
+class Variant:
+    """The runs of one tau variant under one setting (steps, demos, eval episodes, preset size)."""
+
+    env: str
+    tau: str
+    setting: tuple
+    label: str = ""
+    runs: list[dict] = field(default_factory=list)
+
+    @property
+    def ks(self) -> list[int]:
+        return sorted({r["k"] for r in self.runs})
+
+    def at(self, k: int) -> list[dict]:
+        return [r for r in self.runs if r["k"] == k]
+
+    def random_at(self, k: int) -> list[float]:
+        return [r["overall"] for r in self.at(k) if r.get("subset_index") is not None]
+
+    def informative_at(self, k: int) -> float | None:
+        best = _informative_names(k)
+        values = [r["overall"] for r in self.at(k) if tuple(r["subset"]) == best]
+        return values[0] if values else None
+
+    def lowest_k_every_subset(self) -> int | None:
+        """Lowest k from which on every subset evaluated (at that k and every larger one) reached 100% on all
+        goals: the paper's "consistently ... regardless of the specific combination"."""
+        full = [all(r["overall"] >= FULL for r in self.at(k)) for k in self.ks]
+        return next((k for i, k in enumerate(self.ks) if all(full[i:])), None)
+
+    def lowest_k_best_subset(self) -> int | None:
+        """Lowest k at which some subset reached 100% on all goals (the paper's Table 1)."""
+        return next((k for k in self.ks if any(r["overall"] >= FULL for r in self.at(k))), None)
+
+    def lowest_k_informative(self) -> int | None:
+        return next((k for k in self.ks if (v := self.informative_at(k)) is not None and v >= FULL), None)
+
+    def has_informative(self) -> bool:
+        return any(self.informative_at(k) is not None for k in self.ks)
+
+    def seen_unseen(self) -> tuple[float, float, int]:
+        """Mean seen and unseen success over the runs with unseen goals (k < 9), and their count."""
+        runs = [r for r in self.runs if r["k"] < len(r["success"])]
+        if not runs:
+            return math.nan, math.nan, 0
+        return statistics.mean(r["seen"] for r in runs), statistics.mean(r["unseen"] for r in runs), len(runs)
+
+
+def group_variants(lines: list[dict]) -> dict[str, list[Variant]]:
+    """{env: [Variant]} in tau order; a tau run under several settings gets one Variant per setting."""
+    groups: dict[tuple, Variant] = {}
+    for line in lines:
+        setting = (
+            line["steps"],
+            line["episodes_per_goal"],
+            line["eval_episodes"],
+            line.get("size", "cpu"),
+            tuple(line.get("train_args", [])),
+            line.get("stats", "subset"),
+        )
+        key = (line["env"], line["tau"], setting)
+        groups.setdefault(key, Variant(line["env"], line["tau"], setting)).runs.append(line)
+    per_env: dict[str, list[Variant]] = defaultdict(list)
+    order = {t: i for i, t in enumerate(TAUS)}
+    for variant in sorted(groups.values(), key=lambda v: (v.env, order.get(v.tau, 99), v.setting)):
+        per_env[variant.env].append(variant)
+    for variants in per_env.values():
+        counts = defaultdict(int)
+        for v in variants:
+            counts[v.tau] += 1
+        for v in variants:
+            steps, demos, _, size, extra, stats = v.setting
+            detail = f" ({steps} steps, {demos} demos"
+            detail += "".join(f", {x}" for x in (*([size] if size != "cpu" else []), *extra))
+            detail += f", {stats} stats)" if stats != "subset" else ")"
+            v.label = v.tau + (detail if counts[v.tau] > 1 else "")
+    return dict(per_env)
+
+
+# ------------------------------------------------------------------------------------------------ plots
+
+
+def plot_fig5(env: str, variants: list[Variant], path: Path) -> Path:
+    """Success on all goals vs number of training goals: median over random subsets, min-max shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, v in enumerate(variants):
+        color = colors[i % len(colors)]
+        ks = [k for k in v.ks if v.random_at(k)]
+        if ks:
+            med = [statistics.median(v.random_at(k)) for k in ks]
+            low = [min(v.random_at(k)) for k in ks]
+            high = [max(v.random_at(k)) for k in ks]
+            ax.plot(ks, med, "-o", color=color, label=f"{v.label} (median, random subsets)", ms=4)
+            ax.fill_between(ks, low, high, color=color, alpha=0.18, lw=0)
+        inf = [(k, v.informative_at(k)) for k in v.ks if v.informative_at(k) is not None]
+        if inf:
+            ax.plot(
+                *zip(*inf, strict=True), "--s", color=color, label=f"{v.label} (informative subset)", ms=4
+            )
+    ax.set_xlabel("number of training goals k (of 9)")
+    ax.set_ylabel("success on all 9 goals (%)")
+    ax.set_xticks(range(1, 10))
+    ax.set_xlim(0.7, 9.3)
+    ax.set_ylim(-3, 103)
+    ax.grid(alpha=0.3)
+    ax.set_title(f"{ENV_TITLES.get(env, env)}: generalisation vs training goals")
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+# --------------------------------------------------------------------------------------------- markdown
+
+
+def pct(x: float | None) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    return f"{x:.0f}%" if abs(x - round(x)) < 0.05 else f"{x:.1f}%"
+
+
+def _k(k: int | None, variant: Variant) -> str:
+    if k is not None:
+        return f"{k}/9"
+    return f"not reached (k ≤ {max(variant.ks)} run)" if variant.ks else "–"
+
+
+def _paper_k(paper: dict, key: str) -> str:
+    return f"{paper[key]}/9" if key in paper else "–"
+
+
+def _duration(seconds: float) -> str:
+    if seconds >= 3600:
+        return f"{seconds / 3600:.1f} h"
+    if seconds >= 120:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds:.0f} s"
+
+
+def _verdict(ours: int | None, paper: int | None, variant: Variant) -> str:
+    """How our lowest k compares with the paper's (lower is better)."""
+    if paper is None:
+        return ""
+    if ours is None:
+        if variant.ks and max(variant.ks) < paper:
+            return f"not determined: only k ≤ {max(variant.ks)} was run"
+        return f"**short of the paper** (paper: {paper}/9, ours: not reached)"
+    if ours < paper:
+        return f"better than the paper ({ours}/9 vs {paper}/9)"
+    if ours == paper:
+        return f"matches the paper ({ours}/9)"
+    return f"**short of the paper** ({ours}/9 vs {paper}/9)"
+
+
+def _comparison(v: Variant) -> str:
+    paper = PAPER.get(v.env, {}).get(v.tau, {})
+    parts = []
+    if "any" in paper:
+        parts.append("every subset: " + _verdict(v.lowest_k_every_subset(), paper["any"], v))
+    if "best" in paper:
+        ours = v.lowest_k_informative() if v.has_informative() else v.lowest_k_best_subset()
+        which = "informative subset" if v.has_informative() else "best subset"
+        parts.append(f"{which}: " + _verdict(ours, paper["best"], v))
+    if v.tau == "onehot":
+        seen, unseen, n = v.seen_unseen()
+        if n:
+            parts.append(f"seen goals {pct(seen)}, unseen goals {pct(unseen)} (mean of {n} runs with k < 9)")
+    if v.tau == "ablated" and v.ks:
+        k1 = v.random_at(min(v.ks)) or [r["overall"] for r in v.at(min(v.ks))]
+        kn = v.random_at(max(v.ks)) or [r["overall"] for r in v.at(max(v.ks))]
+        parts.append(
+            f"median {pct(statistics.median(k1))} at k={min(v.ks)}, {pct(statistics.median(kn))} at "
+            f"k={max(v.ks)} (chance: 1 goal of 9 = 11%)"
+        )
+    return "; ".join(p for p in parts if p)
+
+
+def env_section(env: str, variants: list[Variant], figure_link: str) -> str:
+    runs = [r for v in variants for r in v.runs]
+    lines = [f"## {ENV_TITLES.get(env, env)} (`{env}`)", ""]
+    # settings and time
+    lines.append(
+        "| variant | runs | lerobot-train steps | demos per goal | eval episodes per goal "
+        "| normalisation stats | preset |"
+    )
+    lines.append("|---|---|---|---|---|---|---|")
+    for v in variants:
+        presets = sorted({r.get("preset", "") for r in v.runs})
+        stats = "training subset" if v.setting[5] == "subset" else "whole recording"
+        lines.append(
+            f"| {v.label} | {len(v.runs)} | {v.setting[0]} | {v.setting[1]} | {v.setting[2]} | {stats} | "
+            f"{', '.join(f'`{p}`' for p in presets)} |"
+        )
+    train = sum(r["train_s"] for r in runs)
+    evaluation = sum(r["eval_s"] for r in runs)
+    record = {r["dataset"]["root"]: r.get("record_s") or 0.0 for r in runs}
+    starts = sorted(r["started_at"] for r in runs)
+    ends = sorted(r["finished_at"] for r in runs)
+    per_run = [r["train_s"] + r["eval_s"] for r in runs]
+    cpus = sorted({str(r.get("host", {}).get("cpus", "?")) for r in runs})
+    lines += [
+        "",
+        f"Time ({len(runs)} runs on a {'/'.join(cpus)}-CPU machine): training {_duration(train)}, "
+        f"evaluation {_duration(evaluation)}, recording {_duration(sum(record.values()))} "
+        f"({len(record)} datasets, recorded once and shared); per run (train + eval) median "
+        f"{_duration(statistics.median(per_run))}, "
+        f"range {_duration(min(per_run))}–{_duration(max(per_run))}. "
+        f"First run started {starts[0]}, last finished {ends[-1]}.",
+        "",
+        f"![success vs number of training goals]({figure_link})",
+        "",
+        "Success on all 9 goals against the number of training goals k: lines are the median over the random "
+        "subsets, shading their range (min–max), dashed lines the informative subset "
+        "(`experiments.subsets.informative_subset`).",
+        "",
+        "### Lowest number of training goals with 100% on all 9 goals (Table 1 analogue)",
+        "",
+        "| variant | ours: every subset | *paper: every subset* | ours: best subset "
+        "| ours: informative subset | *paper: best subset (Table 1)* | *paper, in words* | comparison |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for v in variants:
+        paper = PAPER.get(env, {}).get(v.tau, {})
+        informative = _k(v.lowest_k_informative(), v) if v.has_informative() else "not run"
+        lines.append(
+            f"| {v.label} | {_k(v.lowest_k_every_subset(), v)} | {_paper_k(paper, 'any')} | "
+            f"{_k(v.lowest_k_best_subset(), v)} | {informative} | {_paper_k(paper, 'best')} | "
+            f"{paper.get('text', '–')} | {_comparison(v)} |"
+        )
+    lines += [
+        "",
+        "*Every subset*: the lowest k from which on every subset tried (at that k and all larger ones) "
+        "reached 100% on all 9 goals. *Best subset*: the lowest k at which at least one subset did (what the "
+        "paper's Table 1 reports). *Informative subset*: the lowest k at which the informative subset did.",
+        "",
+        "### Success on all 9 goals per k",
+        "",
+        "Median [min–max] over the random subsets (number of subsets); informative subset after the bar.",
+        "",
+        "| k | " + " | ".join(v.label for v in variants) + " |",
+        "|---|" + "---|" * len(variants),
+    ]
+    for k in sorted({k for v in variants for k in v.ks}):
+        cells = []
+        for v in variants:
+            rnd, inf = v.random_at(k), v.informative_at(k)
+            cell = (
+                f"{pct(statistics.median(rnd))} [{pct(min(rnd))}–{pct(max(rnd))}] ({len(rnd)})"
+                if rnd
+                else "–"
+            )
+            if inf is not None:
+                cell += f" \\| inf. {pct(inf)}"
+            cells.append(cell)
+        lines.append(f"| {k} | " + " | ".join(cells) + " |")
+    if any(v.has_informative() for v in variants):
+        lines += ["", _informative_vs_random(variants)]
+    lines += [
+        "",
+        "### Seen and unseen goals",
+        "",
+        "| variant | runs with k < 9 | seen goals (mean) | unseen goals (mean) |",
+        "|---|---|---|---|",
+    ]
+    for v in variants:
+        seen, unseen, n = v.seen_unseen()
+        lines.append(f"| {v.label} | {n} | {pct(seen)} | {pct(unseen)} |")
+    lines += [
+        "",
+        "<details><summary>Every run</summary>",
+        "",
+        "| variant | k | training goals | informative | all 9 | seen | unseen | train | eval |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for v in variants:
+        for r in sorted(v.runs, key=lambda r: (r["k"], r["subset"])):
+            informative = "yes" if tuple(r["subset"]) == _informative_names(r["k"]) else ""
+            lines.append(
+                f"| {v.label} | {r['k']} | {','.join(r['subset'])} | {informative} | {pct(r['overall'])} | "
+                f"{pct(r['seen'])} | {pct(r['unseen'])} | "
+                f"{_duration(r['train_s'])} | {_duration(r['eval_s'])} |"
+            )
+    lines += ["", "</details>", ""]
+    return "\n".join(lines)
+
+
+def _informative_vs_random(variants: list[Variant]) -> str:
+    """Per variant: at how many k the informative subset beat / tied / lost to the random subsets' median."""
+    parts = []
+    for v in variants:
+        ks = [k for k in v.ks if k < len(v.at(k)[0]["success"])]  # k=9: a single subset, nothing to compare
+        pairs = [(v.informative_at(k), v.random_at(k)) for k in ks]
+        pairs = [(i, statistics.median(r)) for i, r in pairs if i is not None and r]
+        if not pairs:
+            continue
+        wins = sum(i > m + 1e-9 for i, m in pairs)
+        ties = sum(abs(i - m) <= 1e-9 for i, m in pairs)
+        parts.append(
+            f"{v.label}: above the random median at {wins} of {len(pairs)} k, equal at {ties}, "
+            f"below at {len(pairs) - wins - ties}"
+        )
+    return "Informative vs random subsets — " + ("; ".join(parts) if parts else "no k with both") + "."
+
+
+def build_report(results: Path, figures_dir: Path, figure_prefix: str, report_command: str) -> str:
+    """The whole markdown page; writes one figure per environment into ``figures_dir``."""
+    lines = list(load_results(results).values())
+    if not lines:
+        raise ValueError(f"{results} holds no results: run paramskill-sweep first")
+    per_env = group_variants(lines)
+    commands = sorted({r.get("sweep_command") or "(not recorded)" for r in lines})
+    page = [
+        "# Results",
+        "",
+        f"Generated by `{report_command}` from `{results}` ({len(lines)} runs); do not edit by hand. Every "
+        "number below comes from that file, except those labelled *paper* (the paper's own, Section IV and "
+        "Table 1).",
+        "",
+        "The runs were produced by:",
+        "",
+        *[f"```bash\n{c}\n```" for c in commands],
+        "",
+        "Demonstrations are recorded once per goal representation, all 9 goals; each run selects its "
+        "training goals' episodes with `--dataset.episodes`, trains with `lerobot-train` and evaluates every "
+        "goal with `lerobot-eval`. The exact commands of every run are in its results.jsonl line.",
+        "",
+    ]
+    for env, variants in per_env.items():
+        figure = figures_dir / f"fig5_{env}.png"
+        plot_fig5(env, variants, figure)
+        page.append(env_section(env, variants, f"{figure_prefix}{figure.name}"))
+    return "\n".join(page)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = argparse.ArgumentParser(
+        prog="python -m experiments.report",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("out", type=Path, help=f"sweep folder holding {RESULTS_FILE} (or the file itself)")
+    parser.add_argument(
+        "--docs", type=Path, help="write the markdown here (figures go to its figures/ folder)"
+    )
+    parser.add_argument(
+        "--figures", type=Path, help="figure folder (default: next to --docs, or <out>/figures)"
+    )
+    args = parser.parse_args(argv)
+    results = args.out if args.out.suffix == ".jsonl" else args.out / RESULTS_FILE
+    if args.figures is not None:
+        figures = args.figures
+    elif args.docs is not None:
+        figures = args.docs.parent / "figures"
+    else:
+        figures = results.parent / "figures"
+    if args.docs is not None:
+        try:
+            prefix = figures.resolve().relative_to(args.docs.parent.resolve()).as_posix() + "/"
+        except ValueError:
+            prefix = figures.resolve().as_posix() + "/"
+    else:
+        prefix = figures.as_posix() + "/"
+    command = shlex.join(["python", "-m", "experiments.report", *argv])
+    try:
+        markdown = build_report(results, figures, prefix, command)
+    except (OSError, ValueError, KeyError) as err:
+        print(f"experiments.report: error: {err!r}", file=sys.stderr)
+        return 2
+    if args.docs is None:
+        print(markdown)
+    else:
+        args.docs.parent.mkdir(parents=True, exist_ok=True)
+        args.docs.write_text(markdown)
+        print(f"wrote {args.docs} and {figures}/fig5_*.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,117 @@
+"""The report from a small hand-made results.jsonl: figure written, Table 1 values and comparisons right."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from experiments import report
+from experiments.sweep import GOALS
+
+ALL = {g: 100.0 for g in GOALS}
+
+
+def _partial(value: float) -> dict[str, float]:
+    return {g: (100.0 if i else value) for i, g in enumerate(GOALS)}
+
+
+@pytest.fixture
+def results(tmp_path, make_line):
+    """index: random subsets reach 100% everywhere from k=7, one of them at k=3, the informative one at k=3;
+    onehot: only the seen goals; ablated: near chance."""
+    lines = [
+        make_line("index", ["r1c1"], subset_index=0),
+        make_line("index", ["r0c0"], subset_index=1),
+        make_line("index", ["r0c0", "r0c1", "r0c2"], _partial(50.0), subset_index=0),
+        make_line("index", ["r0c0", "r1c1", "r2c2"], ALL, subset_index=1),
+        make_line("index", ["r0c0", "r0c2", "r2c0"], ALL, subset_index=None),  # informative k=3
+        make_line("index", GOALS[:7], ALL, subset_index=0),
+        make_line("index", GOALS[2:], ALL, subset_index=1),
+        make_line("index", GOALS, ALL, subset_index=0),
+        make_line("onehot", ["r0c0"], subset_index=0),
+        make_line("onehot", ["r0c0", "r1c1", "r2c2"], subset_index=0),
+        make_line("onehot", GOALS, ALL, subset_index=0),
+        make_line("ablated", ["r0c0"], {g: (100.0 if g == "r0c0" else 0.0) for g in GOALS}, subset_index=0),
+        make_line("ablated", GOALS, {g: 0.0 for g in GOALS}, subset_index=0, train_s=100.0),
+    ]
+    path = tmp_path / "sweep" / "results.jsonl"
+    path.parent.mkdir()
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    return path
+
+
+def test_table_values(results):
+    variants = report.group_variants(list(report.load_results(results).values()))["button2d"]
+    by_tau = {v.tau: v for v in variants}
+    assert [v.tau for v in variants] == ["index", "onehot", "ablated"]
+    index = by_tau["index"]
+    assert index.ks == [1, 3, 7, 9]
+    assert index.lowest_k_every_subset() == 7
+    assert index.lowest_k_best_subset() == 3
+    assert index.lowest_k_informative() == 3
+    assert index.random_at(3) == [pytest.approx(100 * 8.5 / 9), 100.0]  # the informative run is not random
+    assert index.informative_at(1) == pytest.approx(100 / 9)  # k=1: the centre, drawn as a random subset
+    assert by_tau["onehot"].lowest_k_every_subset() == 9
+    assert by_tau["onehot"].has_informative()  # k=9: the whole grid is also the informative subset
+    seen, unseen, n = by_tau["onehot"].seen_unseen()
+    assert (seen, unseen, n) == (100.0, 0.0, 2)
+    assert by_tau["ablated"].lowest_k_best_subset() is None
+
+
+def test_every_subset_means_from_that_k_on(make_line):
+    lines = [
+        make_line("index", GOALS[:3], ALL, subset_index=0),  # all subsets full at k=3 ...
+        make_line("index", GOALS[:5], _partial(0.0), subset_index=0),  # ... but not at k=5
+        make_line("index", GOALS[:6], ALL, subset_index=0),
+    ]
+    (variant,) = report.group_variants(lines)["button2d"]
+    assert variant.lowest_k_every_subset() == 6 and variant.lowest_k_best_subset() == 3
+
+
+def test_report_markdown_and_figure(results, tmp_path):
+    docs = tmp_path / "docs" / "results.md"
+    assert report.main([str(results.parent), "--docs", str(docs)]) == 0
+    figure = tmp_path / "docs" / "figures" / "fig5_button2d.png"
+    assert figure.stat().st_size > 5000
+    text = docs.read_text()
+    assert "](figures/fig5_button2d.png)" in text
+    assert "paramskill-sweep --out outputs/sweep/test" in text  # the command that produced the runs
+    assert "python -m experiments.report" in text  # and the one that produced the page
+    table1 = text.split("### Lowest number of training goals")[1].split("###")[0]
+    rows = {line.split("|")[1].strip(): line for line in table1.splitlines() if line.startswith("| ")}
+    index_row = [c.strip() for c in rows["index"].split("|")]
+    # variant, ours every, paper every, ours best, ours informative, paper best, words, comparison
+    assert index_row[2:7] == ["7/9", "7/9", "3/9", "3/9", "3/9"]
+    assert "matches the paper (7/9)" in rows["index"] and "matches the paper (3/9)" in rows["index"]
+    assert "seen goals 100%, unseen goals 0%" in text
+    assert "median 11.1% at k=1, 0% at k=9" in text
+    assert "not reached (k ≤ 9 run)" in rows["ablated"]
+    # times: 13 runs, train 12 x 200 s + 100 s, eval 13 x 40 s
+    assert "Time (13 runs on a 2-CPU machine): training 41.7 min, evaluation 8.7 min" in text
+    # informative vs random: k=3 above, k=1 tied (the centre was drawn), k=9 left out (a single subset)
+    assert "index: above the random median at 1 of 2 k, equal at 1" in text
+
+
+def test_a_shortfall_is_said_so(tmp_path, make_line):
+    path = tmp_path / "results.jsonl"
+    lines = [make_line("pixel", GOALS[:k], subset_index=0) for k in (1, 2, 3)]
+    lines.append(make_line("pixel", GOALS[:4], ALL, subset_index=0))
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    text = report.build_report(path, tmp_path / "fig", "fig/", "python -m experiments.report x")
+    assert "**short of the paper** (4/9 vs 2/9)" in text
+    assert (tmp_path / "fig" / "fig5_button2d.png").exists()
+
+
+def test_settings_are_kept_apart(tmp_path, make_line):
+    lines = [make_line("index", ["r0c0"], steps=500), make_line("index", ["r0c0"], steps=1500)]
+    lines[0]["run_id"] += "_a"
+    variants = report.group_variants(lines)["button2d"]
+    labels = sorted(v.label for v in variants)
+    assert labels == ["index (1500 steps, 50 demos)", "index (500 steps, 50 demos)"]
+
+
+def test_empty_results_are_an_error(tmp_path, capsys):
+    (tmp_path / "results.jsonl").write_text("")
+    assert report.main([str(tmp_path)]) == 2
+    assert "no results" in capsys.readouterr().err
