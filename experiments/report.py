@@ -149,10 +149,11 @@ def plot_fig5(env: str, variants: list[Variant], path: Path) -> Path:
             ax.plot(ks, med, "-o", color=color, label=f"{v.label} (median, random subsets)", ms=4)
             ax.fill_between(ks, low, high, color=color, alpha=0.18, lw=0)
         inf = [(k, v.informative_at(k)) for k in v.ks if v.informative_at(k) is not None]
-        if inf:
+        if any(k < 9 for k, _ in inf):  # k=9 alone: the whole grid, already on the median line
             ax.plot(
                 *zip(*inf, strict=True), "--s", color=color, label=f"{v.label} (informative subset)", ms=4
             )
+    ax.axhline(100 / 9, color="grey", ls=":", lw=1, label="one goal of 9 (chance)")
     ax.set_xlabel("number of training goals k (of 9)")
     ax.set_ylabel("success on all 9 goals (%)")
     ax.set_xticks(range(1, 10))

@@ -558,13 +558,13 @@ class Sweep:
                 try:
                     line = self.run_one(spec, ds, timings[ds.name])
                 except Exception as err:  # noqa: BLE001 - one broken run must not end a sweep of hours
+                    bar.update(1)
                     outcome.failed.append((spec.run_id, f"{type(err).__name__}: {err}"))
                     tqdm.write(f"FAILED {spec.run_id}: {type(err).__name__}: {err}")
                     if self.config.stop_on_error:
                         break
                     continue
-                finally:
-                    bar.update(1)
+                bar.update(1)
                 append_result(self.results_path, line)
                 outcome.completed.append(line)
                 unseen = "-" if line["unseen"] is None else f"{line['unseen']:.0f}%"
