@@ -27,7 +27,7 @@ def rollouts_only(config: RecordConfig, episodes: int) -> tuple[int, float]:
     goals = env.unwrapped.all_goals
     start, frames = time.perf_counter(), 0
     for k in range(episodes):
-        episode, _ = rollout(env, expert, goals[k % len(goals)], episode_seed(0, k % len(goals), k, 0))
+        episode, _ = rollout(env, expert, goals[k % len(goals)], episode_seed(0, goals[k % len(goals)], k, 0))
         frames += len(episode)
     seconds = time.perf_counter() - start
     env.close()

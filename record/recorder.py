@@ -105,9 +105,13 @@ def recording_info(config: RecordConfig, env: gym.Env, goals: list) -> Recording
     )
 
 
-def episode_seed(seed: int, goal_index: int, episode: int, attempt: int) -> int:
-    """The seed of one attempt: a resumed recording re-creates exactly the episodes a full run would."""
-    return int(np.random.SeedSequence([seed, goal_index, episode, attempt]).generate_state(1)[0])
+def episode_seed(seed: int, goal: tuple[int, int], episode: int, attempt: int) -> int:
+    """The seed of one attempt of the k-th episode of a goal.
+
+    It depends on the goal itself, not on its place in the requested list, so a resumed recording
+    re-creates exactly the episodes a full run would, and a goal's demos are the same in any subset.
+    """
+    return int(np.random.SeedSequence([seed, *goal, episode, attempt]).generate_state(1)[0])
 
 
 def rollout(env: gym.Env, expert, goal, seed: int) -> tuple[list[dict], bool]:
@@ -192,11 +196,8 @@ def record(config: RecordConfig) -> RecordSummary:
     bar = tqdm(total=len(todo), desc=f"recording {config.env}", unit="ep", disable=not config.progress)
     try:
         for goal, k in todo:
-            goal_index = goals.index(goal)
             for attempt in range(MAX_CONSECUTIVE_FAILURES):
-                frames, success = rollout(
-                    env, expert, goal, episode_seed(config.seed, goal_index, k, attempt)
-                )
+                frames, success = rollout(env, expert, goal, episode_seed(config.seed, goal, k, attempt))
                 if success:
                     break
                 summary.discarded += 1

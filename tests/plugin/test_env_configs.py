@@ -91,8 +91,8 @@ def test_eval_path_hands_the_policy_what_training_does(recorded):
     """One recorded frame through the dataset (training) and through the env processors (eval)."""
     config, dataset = recorded
     env = make_record_env(config, [(1, 1)])
-    frames, _ = rollout(env, make_expert(env), (1, 1), episode_seed(config.seed, 0, 0, 0))
-    obs, _ = env.reset(seed=episode_seed(config.seed, 0, 0, 0), options={"goal": (1, 1)})
+    frames, _ = rollout(env, make_expert(env), (1, 1), episode_seed(config.seed, (1, 1), 0, 0))
+    obs, _ = env.reset(seed=episode_seed(config.seed, (1, 1), 0, 0), options={"goal": (1, 1)})
     env.close()
     assert np.array_equal(obs["pixels"]["rgb"], frames[0]["observation.images.rgb"])
 

@@ -83,7 +83,7 @@ def test_depth_round_trips_in_metres(recorded):
     """Replaying episode 0's seed gives the same frames; depth comes back as the same metres (as mm)."""
     config, _, dataset = recorded
     env = make_env(config, [(0, 0)])
-    frames, success = rollout(env, make_expert(env), (0, 0), episode_seed(config.seed, 0, 0, 0))
+    frames, success = rollout(env, make_expert(env), (0, 0), episode_seed(config.seed, (0, 0), 0, 0))
     env.close()
     assert success
     stored = dataset[0]
