@@ -308,7 +308,8 @@ class ParamSkillConfig(PreTrainedConfig):
         if self.state_dim % self.action_dim != 0:
             raise ValueError(
                 f"`{OBS_STATE}` ({self.state_dim} numbers) must hold whole EE positions of the action's "
-                f"dimension ({self.action_dim})."
+                f"dimension ({self.action_dim}). Are the policy and the dataset/env from the same "
+                "environment? (button2d: 2-d actions and 10-number states; button and peg: 3 and 15)"
             )
 
     @property
