@@ -19,20 +19,28 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ENVS = {"button2d": "buttons", "button": "buttons", "peg": "peg"}  # env -> loss preset of the paper
 TAUS = ("index", "pixel", "onehot", "ablated")
+
 SIZES = {
     "cpu": {
         "vision_preset": "cpu",
         "image": (80, 60),
-        "steps": 2000,
+        # The 3D panel needs 4000 steps to reach its far corner (80% -> 97% unseen from 3 goals).
+        "steps": {"button2d": 2000, "button": 4000, "peg": 2000},
         "network": {"control_relative_goal": True, "aux_goal_skip": True, "aux_use_goal": False},
     },
-    "paper": {"vision_preset": "paper", "image": (160, 120), "steps": 15000, "network": {}},
+    "paper": {
+        "vision_preset": "paper",
+        "image": (160, 120),
+        "steps": dict.fromkeys(ENVS, 15000),
+        "network": {},
+    },
 }
 
 
 def preset(env: str, tau: str, size: str) -> dict:
     spec = SIZES[size]
     width, height = spec["image"]
+    steps = spec["steps"][env]
     return {
         "policy": {
             "type": "paramskill",
@@ -49,11 +57,11 @@ def preset(env: str, tau: str, size: str) -> dict:
             "image_height": height,
         },
         "batch_size": 64,
-        "steps": spec["steps"],
+        "steps": steps,
         "num_workers": 2,
         "log_freq": 250,
-        "save_freq": spec["steps"],
-        "env_eval_freq": spec["steps"],
+        "save_freq": steps,
+        "env_eval_freq": steps,
         "eval": {"n_episodes": 10, "batch_size": 10, "use_async_envs": False},
         "wandb": {"enable": False},
     }
