@@ -364,15 +364,15 @@ def test_single_unbatched_observation_through_processors(dataset_root):
     assert action.shape == (1, 3) and torch.isfinite(action).all()
 
 
+def _model_inputs(batch: dict) -> tuple:
+    return tuple(batch[f"observation.{k}"] for k in ("images.rgb", "images.depth", "state", "goal_param"))
+
+
 def test_goal_relative_control_is_translation_invariant():
     """With control_relative_goal, moving the EE history and the predicted target together changes nothing."""
     policy = _manual_policy(control_relative_goal=True, aux_goal_skip=True, output_init_std=0.5)
     batch = _synthetic_batch(b=3)
-    rgb, depth, goal = (
-        batch["observation.images.rgb"],
-        batch["observation.images.depth"],
-        batch["observation.goal_param"],
-    )
+    rgb, depth, _, goal = _model_inputs(batch)
     velocity, aux = policy.model(rgb, depth, batch["observation.state"], goal)
     shift = torch.tensor([0.3, -0.2, 0.1])
     with torch.no_grad():
@@ -390,11 +390,7 @@ def test_goal_relative_control_is_translation_invariant():
 def test_aux_goal_skip_makes_aux_affine_in_tau():
     policy = _manual_policy(aux_goal_skip=True, aux_use_goal=False, output_init_std=0.5)
     batch = _synthetic_batch(b=1)
-    rgb, depth, state = (
-        batch["observation.images.rgb"],
-        batch["observation.images.depth"],
-        batch["observation.state"],
-    )
+    rgb, depth, state, _ = _model_inputs(batch)
     taus = torch.tensor([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]])
     aux = torch.cat([policy.model(rgb, depth, state, tau[None])[1] for tau in taus])
     torch.testing.assert_close(aux[3] - aux[2], aux[1] - aux[0])  # (1,1) = (0,1) + (1,0) - (0,0)
