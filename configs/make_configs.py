@@ -24,14 +24,16 @@ SIZES = {
     "cpu": {
         "vision_preset": "cpu",
         "image": (80, 60),
-        # The 3D panel needs 4000 steps to reach its far corner (80% -> 97% unseen from 3 goals).
-        "steps": {"button2d": 2000, "button": 4000, "peg": 2000},
+        # (steps, batch size, NovoGrad lr). The 2D grid trains 1000 steps of 32 at lr 2e-3: 100% on all 9
+        # goals from 3 (both subsets tried), in half the time of 2000 x 64 at the paper's 5e-4. The 3D
+        # panel needs 4000 steps of 64 to reach its far corner (80% -> 97% unseen from 3 goals).
+        "train": {"button2d": (1000, 32, 2e-3), "button": (4000, 64, 5e-4), "peg": (2000, 64, 5e-4)},
         "network": {"control_relative_goal": True, "aux_goal_skip": True, "aux_use_goal": False},
     },
     "paper": {
         "vision_preset": "paper",
         "image": (160, 120),
-        "steps": dict.fromkeys(ENVS, 15000),
+        "train": dict.fromkeys(ENVS, (15000, 64, 5e-4)),
         "network": {},
     },
 }
@@ -40,7 +42,7 @@ SIZES = {
 def preset(env: str, tau: str, size: str) -> dict:
     spec = SIZES[size]
     width, height = spec["image"]
-    steps = spec["steps"][env]
+    steps, batch_size, lr = spec["train"][env]
     return {
         "policy": {
             "type": "paramskill",
@@ -48,6 +50,7 @@ def preset(env: str, tau: str, size: str) -> dict:
             "loss_preset": ENVS[env],
             "use_goal": tau != "ablated",
             **spec["network"],
+            "optimizer_lr": lr,
             "push_to_hub": False,
         },
         "env": {
@@ -56,9 +59,11 @@ def preset(env: str, tau: str, size: str) -> dict:
             "image_width": width,
             "image_height": height,
         },
-        "batch_size": 64,
+        "batch_size": batch_size,
         "steps": steps,
-        "num_workers": 2,
+        # One worker: on 2 cores more workers take the training loop's cores (368 vs 584 samples/s with
+        # OMP_NUM_THREADS=1; see experiments/sweep.py CpuShare).
+        "num_workers": 1,
         "log_freq": 250,
         "save_freq": steps,
         "env_eval_freq": steps,

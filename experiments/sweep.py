@@ -33,6 +33,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -52,6 +53,31 @@ RESULTS_FILE = "results.jsonl"
 # (see experiments/views.py); "all": with the whole recording's (LeRobot's behaviour for --dataset.episodes).
 STATS_MODES = ("subset", "all")
 ENV_DEFAULTS = {"MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl", "HF_HUB_OFFLINE": "1"}
+
+
+@dataclass(frozen=True)
+class CpuShare:
+    """How one of ``jobs`` concurrent runs uses its share of the cores.
+
+    The model's OpenMP threads and LeRobot's data-loading workers must not outnumber the cores: on 2 cores
+    the default (2 torch threads + 2 workers) trains at 368 samples/s, 1 thread + 1 worker at 584, and two
+    concurrent runs with 1 thread and no worker each at 333 + 318 (measured with lerobot-train, batch 32).
+    """
+
+    threads: int
+    num_workers: int
+
+    @classmethod
+    def of(cls, jobs: int, cpus: int | None = None) -> CpuShare:
+        share = max(1, (cpus or os.cpu_count() or 1) // jobs)
+        if share == 1:  # a worker process would only take turns with the training loop on one core
+            return cls(threads=1, num_workers=0)
+        workers = max(1, share // 4)  # one worker decodes ~1000 frames/s, what ~3 threads of training use
+        return cls(threads=share - workers, num_workers=workers)
+
+    @property
+    def env(self) -> dict[str, str]:
+        return {"OMP_NUM_THREADS": str(self.threads), "MKL_NUM_THREADS": str(self.threads)}
 
 
 def goal_repr_of(tau: str) -> str:
@@ -144,6 +170,7 @@ class SweepConfig:
     device: str = "cpu"
     train_args: Sequence[str] = ()
     eval_args: Sequence[str] = ()
+    jobs: int = 1
     dry_run: bool = False
     verbose: bool = False
     stop_on_error: bool = False
@@ -160,7 +187,7 @@ class SweepConfig:
         bad_k = [k for k in self.ks if not 1 <= k <= len(GOALS)]
         if bad_k or not self.ks:
             raise ValueError(f"ks={list(self.ks)}: subset sizes must be between 1 and {len(GOALS)}")
-        for name in ("subsets_per_k", "episodes_per_goal", "eval_episodes", "eval_batch_size"):
+        for name in ("subsets_per_k", "episodes_per_goal", "eval_episodes", "eval_batch_size", "jobs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}={getattr(self, name)} must be at least 1")
         if self.stats not in STATS_MODES:
@@ -305,6 +332,7 @@ def train_command(
         "--env_eval_freq=0",
         "--policy.push_to_hub=false",
         f"--policy.device={config.device}",
+        f"--num_workers={CpuShare.of(config.jobs).num_workers}",
         *config.train_args,
     ]
 
@@ -333,10 +361,13 @@ def predicted_episodes(goals: Sequence[str], episodes_per_goal: int) -> list[int
     return sorted(j * len(GOALS) + index[g] for g in goals for j in range(episodes_per_goal))
 
 
-def run_logged(cmd: list[str], log: Path | None, verbose: bool) -> float:
-    """Print ``cmd``, run it (output to ``log`` unless verbose) and return its wall time in seconds."""
+def run_logged(cmd: list[str], log: Path | None, verbose: bool, env: dict[str, str] | None = None) -> float:
+    """Print ``cmd``, run it (output to ``log`` unless verbose) and return its wall time in seconds.
+
+    ``env``: defaults for environment variables the caller's environment does not set.
+    """
     tqdm.write(f"$ {shlex.join(cmd)}")
-    env = {**ENV_DEFAULTS, **os.environ}
+    env = {**ENV_DEFAULTS, **(env or {}), **os.environ}
     start = time.monotonic()
     if verbose or log is None:
         code = subprocess.run(cmd, env=env).returncode
@@ -353,7 +384,7 @@ def run_logged(cmd: list[str], log: Path | None, verbose: bool) -> float:
     return seconds
 
 
-Runner = Callable[[list[str], Path | None, bool], float]
+Runner = Callable[[list[str], Path | None, bool, dict[str, str] | None], float]
 
 
 # ------------------------------------------------------------------------------------------- the sweep
@@ -379,6 +410,7 @@ class Sweep:
         self.config = config
         self.runner = runner
         self.results_path = config.out / RESULTS_FILE
+        self.cpu_env = CpuShare.of(config.jobs).env
         self._episodes: dict[str, dict[str, list[int]]] = {}
 
     # --- datasets
@@ -414,7 +446,7 @@ class Sweep:
             return timing
         cmd = record_command(ds, need, resume=ds.root.exists())
         tqdm.write(f"\n=== record {ds.goal_repr} demonstrations of all {len(GOALS)} goals ({need} each) ===")
-        seconds = self.runner(cmd, ds.root.parent / f"{ds.name}.record.log", self.config.verbose)
+        seconds = self.runner(cmd, ds.root.parent / f"{ds.name}.record.log", self.config.verbose, None)
         timing = {
             "seconds": timing.get("seconds", 0.0) + seconds,
             "commands": [*timing.get("commands", []), shlex.join(cmd)],
@@ -467,12 +499,12 @@ class Sweep:
                 shutil.rmtree(train_dir)
             if view is not None:
                 self.make_view(ds, episodes, view)
-            train_s = self.runner(train_cmd, run_dir / "train.log", self.config.verbose)
+            train_s = self.runner(train_cmd, run_dir / "train.log", self.config.verbose, self.cpu_env)
             train_time_file.write_text(json.dumps({"seconds": train_s}) + "\n")
         if eval_dir.exists():
             shutil.rmtree(eval_dir)
         eval_cmd = eval_command(spec, ds, model, eval_dir, self.config)
-        eval_s = self.runner(eval_cmd, run_dir / "eval.log", self.config.verbose)
+        eval_s = self.runner(eval_cmd, run_dir / "eval.log", self.config.verbose, self.cpu_env)
         eval_info = json.loads((eval_dir / "eval_info.json").read_text())
         result = GoalGridResult.from_eval_info(eval_info, list(spec.goals))
         missing = sorted(set(GOALS) - set(result.success))
@@ -515,9 +547,13 @@ class Sweep:
             "dataset": {"repo_id": ds.repo_id, "root": str(ds.root), "view": str(view) if view else None},
             "train_config": str(model / "train_config.json"),
             "eval_info": str(eval_dir / "eval_info.json"),
-            "host": {"cpus": os.cpu_count(), "platform": platform.platform()},
+            "host": {"cpus": os.cpu_count(), "platform": platform.platform(), "jobs": self.config.jobs},
             "versions": _versions(),
         }
+
+    def _run_announced(self, spec: RunSpec, ds: DatasetSpec, record_timing: dict) -> dict:
+        tqdm.write(f"\n=== {spec.run_id} ===")
+        return self.run_one(spec, ds, record_timing)
 
     def run(self) -> SweepOutcome:
         plan = plan_runs(self.config)
@@ -550,24 +586,29 @@ class Sweep:
             return outcome
 
         bar = tqdm(total=len(plan), initial=outcome.skipped, unit="run", disable=not self.config.progress)
+        # Runs are subprocesses, so threads suffice to keep `jobs` of them going; results are written here,
+        # in the order they finish, so an interrupted sweep keeps every finished run.
+        pool = ThreadPoolExecutor(max_workers=self.config.jobs)
+        futures = {}
         try:
             for spec in pending:
                 ds = self.dataset(spec.tau)
-                bar.set_description(f"{spec.tau} k={spec.k}")
-                tqdm.write(f"\n=== {spec.run_id} ===")
+                futures[pool.submit(self._run_announced, spec, ds, timings[ds.name])] = spec
+            for future in as_completed(futures):
+                spec = futures[future]
+                bar.update(1)
                 try:
-                    line = self.run_one(spec, ds, timings[ds.name])
+                    line = future.result()
                 except Exception as err:  # noqa: BLE001 - one broken run must not end a sweep of hours
-                    bar.update(1)
                     outcome.failed.append((spec.run_id, f"{type(err).__name__}: {err}"))
                     tqdm.write(f"FAILED {spec.run_id}: {type(err).__name__}: {err}")
                     if self.config.stop_on_error:
                         break
                     continue
-                bar.update(1)
                 append_result(self.results_path, line)
                 outcome.completed.append(line)
                 unseen = "-" if line["unseen"] is None else f"{line['unseen']:.0f}%"
+                bar.set_description(f"{spec.tau} k={spec.k}")
                 bar.set_postfix_str(
                     f"last: {spec.tau} k={spec.k} all {line['overall']:.0f}% unseen {unseen} "
                     f"({line['train_s'] + line['eval_s']:.0f} s)"
@@ -575,6 +616,7 @@ class Sweep:
         except KeyboardInterrupt:
             outcome.interrupted = True
         finally:
+            pool.shutdown(wait=True, cancel_futures=True)
             bar.close()
         print(
             f"done: {len(outcome.completed)} runs added to {self.results_path}, {outcome.skipped} skipped, "
@@ -680,6 +722,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--eval-arg", action="append", default=[], metavar="ARG", help="extra lerobot-eval arg (repeatable)"
     )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="runs trained and evaluated at once, each on its share of the cores (default 1; on 2 cores, "
+        "2 finish a sweep ~1.5x sooner)",
+    )
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     parser.add_argument("--verbose", action="store_true", help="show LeRobot's output instead of logging it")
     parser.add_argument("--stop-on-error", action="store_true", help="stop at the first failed run")
@@ -704,6 +753,7 @@ def config_from_args(args: argparse.Namespace, command: str = "") -> SweepConfig
         device=args.device,
         train_args=args.train_arg,
         eval_args=args.eval_arg,
+        jobs=args.jobs,
         dry_run=args.dry_run,
         verbose=args.verbose,
         stop_on_error=args.stop_on_error,

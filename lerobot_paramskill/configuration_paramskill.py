@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.configs.types import FeatureType
 from lerobot.optim import OptimizerConfig
+from lerobot.optim.schedulers import CosineAnnealingWithWarmupSchedulerConfig, LRSchedulerConfig
 from lerobot.utils.constants import ACTION, OBS_STATE
 
 from .optim import NovoGradConfig
@@ -43,6 +44,8 @@ LOSS_PRESETS: dict[str, dict[str, float]] = {
     "buttons": {"l1_weight": 1.0, "l2_weight": 0.01, "arccos_weight": 0.005, "aux_weight": 1.0},
     "peg": {"l1_weight": 1.0, "l2_weight": 1.0, "arccos_weight": 10.0, "aux_weight": 1.0},
 }
+
+LR_SCHEDULES = ("constant", "cosine")
 
 
 @PreTrainedConfig.register_subclass("paramskill")
@@ -130,6 +133,10 @@ class ParamSkillConfig(PreTrainedConfig):
         optimizer_betas: NovoGrad betas.
         optimizer_weight_decay: NovoGrad weight decay.
         optimizer_grad_clip_norm: Gradient clipping applied by `lerobot-train` before the step.
+        lr_schedule: "constant" (the paper) or "cosine": a linear warmup over `lr_warmup_steps`, then a
+            cosine decay to zero at the run's last step (LeRobot's `cosine_annealing_with_warmup`). The
+            decay lets a short run at a high peak LR still settle precisely on the goals.
+        lr_warmup_steps: Warmup steps of the cosine schedule.
     """
 
     # Input / output structure.
@@ -190,6 +197,8 @@ class ParamSkillConfig(PreTrainedConfig):
     optimizer_betas: tuple[float, float] = (0.95, 0.98)
     optimizer_weight_decay: float = 0.0
     optimizer_grad_clip_norm: float = 10.0
+    lr_schedule: str = "constant"
+    lr_warmup_steps: int = 50
 
     def __post_init__(self):
         super().__post_init__()
@@ -206,6 +215,8 @@ class ParamSkillConfig(PreTrainedConfig):
         for name, value in VISION_PRESETS[self.vision_preset].items():
             if getattr(self, name) is None:
                 setattr(self, name, list(value) if isinstance(value, list) else value)
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"`lr_schedule` must be one of {list(LR_SCHEDULES)}, got {self.lr_schedule!r}.")
         if self.loss_preset not in LOSS_PRESETS:
             raise ValueError(
                 f"`loss_preset` must be one of {sorted(LOSS_PRESETS)}, got {self.loss_preset!r}."
@@ -272,7 +283,9 @@ class ParamSkillConfig(PreTrainedConfig):
             grad_clip_norm=self.optimizer_grad_clip_norm,
         )
 
-    def get_scheduler_preset(self) -> None:
+    def get_scheduler_preset(self) -> LRSchedulerConfig | None:
+        if self.lr_schedule == "cosine":
+            return CosineAnnealingWithWarmupSchedulerConfig(num_warmup_steps=self.lr_warmup_steps)
         return None
 
     def validate_features(self) -> None:

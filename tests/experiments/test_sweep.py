@@ -13,6 +13,7 @@ from experiments.subsets import informative_subset
 from experiments.sweep import (
     GOALS,
     CommandFailed,
+    CpuShare,
     Sweep,
     SweepConfig,
     load_results,
@@ -37,11 +38,13 @@ class FakeLeRobot:
 
     def __init__(self):
         self.calls: list[list[str]] = []
+        self.envs: list[dict | None] = []
         self.recorded: dict[str, int] = {}
         self.fail: set[str] = set()
 
-    def __call__(self, cmd: list[str], log: Path | None, verbose: bool) -> float:
+    def __call__(self, cmd: list[str], log: Path | None, verbose: bool, env: dict | None) -> float:
         self.calls.append(cmd)
+        self.envs.append(env)
         name = Path(cmd[0]).name
         if name == "paramskill-record":
             root = Path(cmd[cmd.index("--root") + 1])
@@ -104,7 +107,7 @@ def test_the_full_2d_figure_is_100_runs_with_the_same_subsets_for_every_tau(tmp_
     by_tau = {tau: [r.goals for r in runs if r.tau == tau] for tau in ("index", "pixel", "onehot", "ablated")}
     assert by_tau["index"] == by_tau["pixel"] == by_tau["onehot"] == by_tau["ablated"]
     assert [r.goals for r in runs if r.k == 9 and r.tau == "index"] == [tuple(GOALS)]
-    assert {r.steps for r in runs} == {2000}  # the preset's when --steps is not given
+    assert {r.steps for r in runs} == {1000}  # the preset's when --steps is not given
 
 
 def test_informative_subsets_are_added_once_and_marked(tmp_path):
@@ -180,6 +183,34 @@ def test_sweep_runs_then_resumes_without_rerunning(tmp_path):
     assert again.names() == ["lerobot-train", "lerobot-eval"]
 
 
+@pytest.mark.parametrize(
+    ("jobs", "cpus", "threads", "workers"),
+    [(1, 2, 1, 1), (2, 2, 1, 0), (3, 2, 1, 0), (1, 8, 6, 2), (2, 8, 3, 1)],
+)
+def test_cpu_share_never_oversubscribes_the_cores(jobs, cpus, threads, workers):
+    share = CpuShare.of(jobs, cpus)
+    assert (share.threads, share.num_workers) == (threads, workers)
+    assert share.env["OMP_NUM_THREADS"] == str(threads)
+
+
+def test_parallel_jobs_give_the_same_results_as_one_at_a_time(tmp_path):
+    serial, parallel = FakeLeRobot(), FakeLeRobot()
+    FakeSweep(_config(tmp_path / "a"), runner=serial).run()
+    outcome = FakeSweep(_config(tmp_path / "b", jobs=2), runner=parallel).run()
+    assert outcome.exit_code == 0 and len(outcome.completed) == 4
+
+    def by_run(out):
+        return {k: v["success"] for k, v in load_results(out / "results.jsonl").items()}
+
+    assert by_run(tmp_path / "a" / "sweep") == by_run(tmp_path / "b" / "sweep")
+    trains = [c for c in parallel.calls if Path(c[0]).name == "lerobot-train"]
+    share = CpuShare.of(2)
+    assert {_arg(c, "--num_workers") for c in trains} == {str(share.num_workers)}
+    assert all(
+        env == share.env for c, env in zip(parallel.calls, parallel.envs, strict=True) if "lerobot" in c[0]
+    )
+
+
 def test_a_failed_eval_is_reported_retried_and_does_not_retrain(tmp_path):
     fake = FakeLeRobot()
     config = _config(tmp_path)
@@ -214,7 +245,7 @@ def test_a_torn_results_line_is_ignored(tmp_path, make_line):
 
 
 def test_dry_run_prints_the_commands_and_runs_nothing(tmp_path, capsys):
-    def refuse(cmd, log, verbose):
+    def refuse(cmd, log, verbose, env):
         raise AssertionError(f"dry run ran {cmd}")
 
     config = _config(tmp_path, taus=["index", "ablated", "pixel"], ks=[2], subsets_per_k=1, dry_run=True)

@@ -127,7 +127,8 @@ def test_config_presets_parse_as_lerobot_train_configs(preset, tmp_path):
     raw = json.loads(path.read_text())
     assert config.policy.type == "paramskill" and config.env.type == raw["env"]["type"]
     assert config.policy.use_goal == raw["policy"]["use_goal"]
-    assert config.batch_size == 64
+    assert config.batch_size == raw["batch_size"] and config.steps == raw["steps"]
+    assert config.policy.optimizer_lr == raw["policy"]["optimizer_lr"]
 
 
 def test_config_presets_are_up_to_date():

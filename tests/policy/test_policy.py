@@ -288,6 +288,8 @@ def test_config_validation_names_the_field():
         ParamSkillConfig(device="cpu", goal_low=[0.0, 1.0], goal_high=[1.0, 0.0])
     with pytest.raises(ValueError, match="arccos_eps"):
         ParamSkillConfig(device="cpu", arccos_eps=0.0)
+    with pytest.raises(ValueError, match="lr_schedule"):
+        ParamSkillConfig(device="cpu", lr_schedule="linear")
     no_depth = ParamSkillConfig(
         device="cpu",
         goal_low=[0, 0],
@@ -315,6 +317,21 @@ def test_presets():
     assert cpu.action_delta_indices is None and cpu.get_scheduler_preset() is None
     opt = cpu.get_optimizer_preset()
     assert isinstance(opt, NovoGradConfig) and opt.type == "novograd" and opt.lr == 5e-4
+
+
+def test_cosine_schedule_warms_up_then_decays_to_zero_at_the_last_step():
+    config = ParamSkillConfig(device="cpu", lr_schedule="cosine", lr_warmup_steps=10, optimizer_lr=1e-3)
+    policy = _manual_policy()
+    optimizer = config.get_optimizer_preset().build(policy.get_optim_params())
+    scheduler = config.get_scheduler_preset().build(optimizer, num_training_steps=100)
+    lrs = []
+    for _ in range(100):
+        lrs.append(optimizer.param_groups[0]["lr"])
+        optimizer.step()
+        scheduler.step()
+    assert lrs[0] == 0.0 and lrs[10] == pytest.approx(1e-3)
+    assert all(a >= b for a, b in zip(lrs[10:], lrs[11:], strict=False))
+    assert lrs[-1] < 1e-6
 
 
 def test_novograd_preset_trains():
