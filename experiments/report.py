@@ -5,12 +5,14 @@ and are labelled as such); the page names the sweep command that produced the ru
 
 Example:
     python -m experiments.report outputs/sweep/button2d --docs docs/results.md
+    python -m experiments.report outputs/sweep/button2d outputs/sweep/button2d_shift --docs docs/results.md
     python -m experiments.report outputs/sweep/button2d            # markdown to stdout, figures in <out>
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime as dt
 import math
 import shlex
 import statistics
@@ -21,6 +23,7 @@ from pathlib import Path
 
 from experiments.subsets import informative_subset
 from experiments.sweep import RESULTS_FILE, TAUS, load_results
+from experiments.transfer import CONDITIONS, load_transfer
 from sim_envs.goals import GRID_3X3, goal_name
 
 FULL = 100.0 - 1e-9  # "100% on all 9 goals"
@@ -107,6 +110,7 @@ def group_variants(lines: list[dict]) -> dict[str, list[Variant]]:
             line.get("size", "cpu"),
             tuple(line.get("train_args", [])),
             line.get("stats", "subset"),
+            line.get("layout", "grid"),
         )
         key = (line["env"], line["tau"], setting)
         groups.setdefault(key, Variant(line["env"], line["tau"], setting)).runs.append(line)
@@ -119,9 +123,10 @@ def group_variants(lines: list[dict]) -> dict[str, list[Variant]]:
         for v in variants:
             counts[v.tau] += 1
         for v in variants:
-            steps, demos, _, size, extra, stats = v.setting
+            steps, demos, _, size, extra, stats, layout = v.setting
             detail = f" ({steps} steps, {demos} demos"
-            detail += "".join(f", {x}" for x in (*([size] if size != "cpu" else []), *extra))
+            named = [*([size] if size != "cpu" else []), *([f"{layout} layout"] if layout != "grid" else [])]
+            detail += "".join(f", {x}" for x in (*named, *extra))
             detail += f", {stats} stats)" if stats != "subset" else ")"
             v.label = v.tau + (detail if counts[v.tau] > 1 else "")
     return dict(per_env)
@@ -234,6 +239,22 @@ def _comparison(v: Variant) -> str:
     return "; ".join(p for p in parts if p)
 
 
+def _wall_times(runs: list[dict]) -> str:
+    """Wall time of each sweep command, from its first run's start to its last run's finish."""
+    by_command: dict[str, list[dict]] = defaultdict(list)
+    for r in runs:
+        by_command[r.get("sweep_command") or "(not recorded)"].append(r)
+    rows = ["| sweep command | runs | at a time | wall time |", "|---|---|---|---|"]
+    for command, group in sorted(by_command.items(), key=lambda item: min(r["started_at"] for r in item[1])):
+        start = dt.datetime.fromisoformat(min(r["started_at"] for r in group))
+        end = dt.datetime.fromisoformat(max(r["finished_at"] for r in group))
+        jobs = "/".join(sorted({str(r.get("host", {}).get("jobs", 1)) for r in group}))
+        rows.append(
+            f"| `{command}` | {len(group)} | {jobs} | **{_duration((end - start).total_seconds())}** |"
+        )
+    return "\n".join(rows)
+
+
 def env_section(env: str, variants: list[Variant], figure_link: str) -> str:
     runs = [r for v in variants for r in v.runs]
     lines = [f"## {ENV_TITLES.get(env, env)} (`{env}`)", ""]
@@ -265,6 +286,8 @@ def env_section(env: str, variants: list[Variant], figure_link: str) -> str:
         f"{_duration(statistics.median(per_run))}, "
         f"range {_duration(min(per_run))}–{_duration(max(per_run))}. "
         f"First run started {starts[0]}, last finished {ends[-1]}.",
+        "",
+        _wall_times(runs),
         "",
         f"![success vs number of training goals]({figure_link})",
         "",
@@ -361,17 +384,51 @@ def _informative_vs_random(variants: list[Variant]) -> str:
     return "Informative vs random subsets — " + ("; ".join(parts) if parts else "no k with both") + "."
 
 
-def build_report(results: Path, figures_dir: Path, figure_prefix: str, report_command: str) -> str:
-    """The whole markdown page; writes one figure per environment into ``figures_dir``."""
-    lines = list(load_results(results).values())
+def transfer_section(lines: list[dict]) -> str:
+    """The Fig. 7/8 analogue: success on all goals of policies trained on the grid, per new condition."""
+    conditions = [c for c in CONDITIONS if any(line["condition"] == c for line in lines)]
+    runs: dict[str, dict[str, dict]] = defaultdict(dict)
+    for line in lines:
+        runs[line["run_id"]][line["condition"]] = line
+    order = {t: i for i, t in enumerate(TAUS)}
+    rows = sorted(runs.values(), key=lambda by: (order.get(next(iter(by.values()))["tau"], 99), min(by)))
+    out = [
+        "## Transfer to new target arrangements and visuals (Fig. 7/8 analogue)",
+        "",
+        "Policies trained on the regular grid, evaluated without retraining with the targets moved "
+        "(`column`, `scramble`, `clump`; `shift` translates the whole grid at random every episode) or drawn "
+        "as ducks. Cells: success on all 9 goals. *Paper*: pixel tau transfers to every one of these; "
+        "index tau names a grid slot and cannot follow moved targets.",
+        "",
+        "| tau | k | training goals | " + " | ".join(conditions) + " |",
+        "|---|---|---|" + "---|" * len(conditions),
+    ]
+    for by in rows:
+        first = next(iter(by.values()))
+        cells = [pct(by[c]["overall"]) if c in by else "–" for c in conditions]
+        out.append(
+            f"| {first['tau']} | {first['k']} | {','.join(first['subset'])} | " + " | ".join(cells) + " |"
+        )
+    commands = sorted({line["command"].split(" --output_dir")[0] for line in lines})
+    out += ["", f"{len(lines)} evaluations by `python -m experiments.transfer`; e.g. `{commands[0]}`.", ""]
+    return "\n".join(out)
+
+
+def build_report(
+    results: Path | list[Path], figures_dir: Path, figure_prefix: str, report_command: str
+) -> str:
+    """The whole markdown page from one or more results.jsonl; writes one figure per environment."""
+    files = [results] if isinstance(results, Path) else list(results)
+    lines = [line for path in files for line in load_results(path).values()]
     if not lines:
-        raise ValueError(f"{results} holds no results: run paramskill-sweep first")
+        raise ValueError(f"{', '.join(map(str, files))} hold(s) no results: run paramskill-sweep first")
     per_env = group_variants(lines)
     commands = sorted({r.get("sweep_command") or "(not recorded)" for r in lines})
     page = [
         "# Results",
         "",
-        f"Generated by `{report_command}` from `{results}` ({len(lines)} runs); do not edit by hand. Every "
+        f"Generated by `{report_command}` from {', '.join(f'`{p}`' for p in files)} ({len(lines)} runs); "
+        "do not edit by hand. Every "
         "number below comes from that file, except those labelled *paper* (the paper's own, Section IV and "
         "Table 1).",
         "",
@@ -388,6 +445,9 @@ def build_report(results: Path, figures_dir: Path, figure_prefix: str, report_co
         figure = figures_dir / f"fig5_{env}.png"
         plot_fig5(env, variants, figure)
         page.append(env_section(env, variants, f"{figure_prefix}{figure.name}"))
+    transferred = [line for path in files for line in load_transfer(path.parent)]
+    if transferred:
+        page.append(transfer_section(transferred))
     return "\n".join(page)
 
 
@@ -398,7 +458,9 @@ def main(argv: list[str] | None = None) -> int:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("out", type=Path, help=f"sweep folder holding {RESULTS_FILE} (or the file itself)")
+    parser.add_argument(
+        "out", type=Path, nargs="+", help=f"sweep folder(s) holding {RESULTS_FILE} (or the files themselves)"
+    )
     parser.add_argument(
         "--docs", type=Path, help="write the markdown here (figures go to its figures/ folder)"
     )
@@ -406,13 +468,13 @@ def main(argv: list[str] | None = None) -> int:
         "--figures", type=Path, help="figure folder (default: next to --docs, or <out>/figures)"
     )
     args = parser.parse_args(argv)
-    results = args.out if args.out.suffix == ".jsonl" else args.out / RESULTS_FILE
+    results = [out if out.suffix == ".jsonl" else out / RESULTS_FILE for out in args.out]
     if args.figures is not None:
         figures = args.figures
     elif args.docs is not None:
         figures = args.docs.parent / "figures"
     else:
-        figures = results.parent / "figures"
+        figures = results[0].parent / "figures"
     if args.docs is not None:
         try:
             prefix = figures.resolve().relative_to(args.docs.parent.resolve()).as_posix() + "/"

@@ -42,6 +42,7 @@ from tqdm import tqdm
 from experiments.subsets import informative_subset, random_subsets
 from lerobot_paramskill.results import GoalGridResult
 from sim_envs.goals import GRID_3X3, goal_name
+from sim_envs.layouts import LAYOUTS
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = REPO_ROOT / "configs"
@@ -122,6 +123,7 @@ class RunSpec:
     eval_episodes: int
     size: str = "cpu"
     stats: str = "subset"  # normalisation statistics of the training subset ("subset") or the recording
+    layout: str = "grid"  # target arrangement of the recording and the evaluation
     extra: tuple[str, ...] = ()  # extra lerobot-train / lerobot-eval arguments (they change the result)
 
     @property
@@ -143,6 +145,8 @@ class RunSpec:
         ]
         if self.size != "cpu":
             parts.append(self.size)
+        if self.layout != "grid":
+            parts.append(self.layout)
         if self.stats != "subset":
             parts.append(f"{self.stats}stats")
         if self.extra:
@@ -167,6 +171,7 @@ class SweepConfig:
     seed: int = 0
     size: str = "cpu"
     stats: str = "subset"
+    layout: str = "grid"
     device: str = "cpu"
     train_args: Sequence[str] = ()
     eval_args: Sequence[str] = ()
@@ -190,6 +195,8 @@ class SweepConfig:
         for name in ("subsets_per_k", "episodes_per_goal", "eval_episodes", "eval_batch_size", "jobs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}={getattr(self, name)} must be at least 1")
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"layout={self.layout!r}: choose one of {', '.join(LAYOUTS)}")
         if self.stats not in STATS_MODES:
             raise ValueError(f"stats={self.stats!r}: choose one of {', '.join(STATS_MODES)}")
         if self.steps is not None and self.steps < 1:
@@ -224,6 +231,7 @@ def plan_runs(config: SweepConfig) -> list[RunSpec]:
                         eval_episodes=config.eval_episodes,
                         size=config.size,
                         stats=config.stats,
+                        layout=config.layout,
                         extra=extra,
                     )
                 )
@@ -268,10 +276,12 @@ class DatasetSpec:
     image_height: int
     seed: int
     out: Path
+    layout: str = "grid"
 
     @property
     def name(self) -> str:
-        return f"{self.env}_{self.goal_repr}_{self.image_width}x{self.image_height}_seed{self.seed}"
+        layout = "" if self.layout == "grid" else f"_{self.layout}"
+        return f"{self.env}_{self.goal_repr}{layout}_{self.image_width}x{self.image_height}_seed{self.seed}"
 
     @property
     def repo_id(self) -> str:
@@ -307,6 +317,8 @@ def record_command(ds: DatasetSpec, episodes_per_goal: int, resume: bool) -> lis
         str(ds.image_height),
         "--seed",
         str(ds.seed),
+        "--layout",
+        ds.layout,
     ]
     return cmd + (["--resume"] if resume else [])
 
@@ -345,6 +357,7 @@ def eval_command(spec: RunSpec, ds: DatasetSpec, model: Path, output_dir: Path, 
         f"--env.image_width={ds.image_width}",
         f"--env.image_height={ds.image_height}",
         f"--env.goal_repr={ds.goal_repr}",
+        f"--env.layout={ds.layout}",
         "--env.goals=all",
         f"--eval.n_episodes={spec.eval_episodes}",
         f"--eval.batch_size={min(config.eval_batch_size, spec.eval_episodes)}",
@@ -423,6 +436,7 @@ class Sweep:
             image_height=int(env_cfg["image_height"]),
             seed=self.config.seed,
             out=self.config.out,
+            layout=self.config.layout,
         )
 
     def recorded_episodes(self, ds: DatasetSpec) -> dict[str, list[int]]:
@@ -526,6 +540,7 @@ class Sweep:
             "eval_episodes": spec.eval_episodes,
             "size": spec.size,
             "stats": spec.stats,
+            "layout": spec.layout,
             "success": result.success,
             "eval_n_episodes": result.episodes,
             **{name: None if math.isnan(v) else v for name, v in result.summary().items()},
@@ -715,6 +730,13 @@ def build_parser() -> argparse.ArgumentParser:
         choices=STATS_MODES,
         help="normalise with the training subset's statistics (default) or the whole recording's",
     )
+    parser.add_argument(
+        "--layout",
+        default="grid",
+        choices=LAYOUTS,
+        help="target arrangement to record and evaluate (default grid; shift: the grid placed at random "
+        "every episode, so the policy must find it in the image)",
+    )
     parser.add_argument("--device", default="cpu", help="--policy.device for training and evaluation")
     parser.add_argument(
         "--train-arg", action="append", default=[], metavar="ARG", help="extra lerobot-train arg (repeatable)"
@@ -750,6 +772,7 @@ def config_from_args(args: argparse.Namespace, command: str = "") -> SweepConfig
         seed=args.seed,
         size=args.size,
         stats=args.stats,
+        layout=args.layout,
         device=args.device,
         train_args=args.train_arg,
         eval_args=args.eval_arg,

@@ -93,6 +93,35 @@ def test_report_markdown_and_figure(results, tmp_path):
     assert "index: above the random median at 1 of 2 k, equal at 1" in text
 
 
+def test_report_shows_the_wall_time_and_the_transfer_table(results):
+    def cond(run_id, tau, condition, overall):
+        return {
+            "run_id": run_id,
+            "condition": condition,
+            "tau": tau,
+            "k": 9,
+            "subset": GOALS,
+            "overall": overall,
+            "command": f"lerobot-eval --env.layout={condition} --output_dir=x",
+        }
+
+    lines = [
+        cond("p9", "pixel", "grid", 100.0),
+        cond("p9", "pixel", "column", 95.0),
+        cond("i9", "index", "grid", 100.0),
+        cond("i9", "index", "column", 11.1),
+    ]
+    (results.parent / "transfer.jsonl").write_text("".join(json.dumps(line) + "\n" for line in lines))
+    text = report.build_report(results, results.parent / "fig", "fig/", "python -m experiments.report x")
+    # every fixture run started 10:00 and finished 10:04
+    assert "| `paramskill-sweep --out outputs/sweep/test` | 13 | 1 | **4.0 min** |" in text
+    section = text.split("## Transfer to new target arrangements")[1]
+    rows = [line for line in section.splitlines() if line.startswith("| ") and "---" not in line]
+    assert rows[0].startswith("| tau | k | training goals | grid | column |")
+    assert rows[1].startswith("| index | 9 |") and rows[1].endswith("| 100% | 11.1% |")
+    assert rows[2].endswith("| 100% | 95% |")
+
+
 def test_a_shortfall_is_said_so(tmp_path, make_line):
     path = tmp_path / "results.jsonl"
     lines = [make_line("pixel", GOALS[:k], subset_index=0) for k in (1, 2, 3)]

@@ -1,4 +1,7 @@
-"""`paramskill-sweep` for real at a tiny size (record, train, evaluate), resumed, then reported."""
+"""The results pipeline for real at a tiny size: sweep (record, train, evaluate), resume, transfer, report.
+
+It runs in CI (about 40 s): every stage of `docs/results.md` is exercised with LeRobot's own loops.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +10,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 from experiments.sweep import GOALS
 
-pytestmark = pytest.mark.slow
 BIN = Path(sys.executable).parent
 
 
@@ -21,7 +21,7 @@ def _run(cmd: list[str]) -> subprocess.CompletedProcess:
     return result
 
 
-def test_tiny_sweep_end_to_end_then_resume_then_report(tmp_path):
+def test_tiny_sweep_end_to_end_then_resume_then_transfer_then_report(tmp_path):
     out = tmp_path / "sweep"
     sweep = [
         str(BIN / "paramskill-sweep"),
@@ -58,8 +58,15 @@ def test_tiny_sweep_end_to_end_then_resume_then_report(tmp_path):
     assert "1 already in" in again.stdout and "lerobot-train" not in again.stdout
     assert len((out / "results.jsonl").read_text().splitlines()) == 1
 
+    transfer = [sys.executable, "-m", "experiments.transfer", str(out), "--taus", "index", "--k", "1"]
+    _run([*transfer, "--conditions", "column", "--eval-episodes", "1"])
+    moved = json.loads((out / "transfer.jsonl").read_text())
+    assert moved["condition"] == "column" and sorted(moved["success"]) == GOALS
+    assert "--env.layout=column" in moved["command"]
+
     docs = tmp_path / "docs" / "results.md"
     _run([sys.executable, "-m", "experiments.report", str(out), "--docs", str(docs)])
     text = docs.read_text()
     assert "paramskill-sweep --out" in text and "](figures/fig5_button2d.png)" in text
+    assert "## Transfer to new target arrangements" in text
     assert (tmp_path / "docs" / "figures" / "fig5_button2d.png").stat().st_size > 5000
