@@ -239,19 +239,36 @@ def _comparison(v: Variant) -> str:
     return "; ".join(p for p in parts if p)
 
 
+def busy_seconds(runs: list[dict]) -> float:
+    """Wall time during which at least one of ``runs`` was going: the union of their [start, finish]
+    intervals, so concurrent runs count once and a pause between sweep invocations not at all."""
+    spans = sorted(
+        (dt.datetime.fromisoformat(r["started_at"]), dt.datetime.fromisoformat(r["finished_at"]))
+        for r in runs
+    )
+    total, current_start, current_end = 0.0, None, None
+    for start, end in spans:
+        if current_end is None or start > current_end:
+            if current_end is not None:
+                total += (current_end - current_start).total_seconds()
+            current_start, current_end = start, end
+        else:
+            current_end = max(current_end, end)
+    if current_end is not None:
+        total += (current_end - current_start).total_seconds()
+    return total
+
+
 def _wall_times(runs: list[dict]) -> str:
-    """Wall time of each sweep command, from its first run's start to its last run's finish."""
+    """Wall time of each sweep command (the union of its runs' intervals)."""
     by_command: dict[str, list[dict]] = defaultdict(list)
     for r in runs:
         by_command[r.get("sweep_command") or "(not recorded)"].append(r)
     rows = ["| sweep command | runs | at a time | wall time |", "|---|---|---|---|"]
     for command, group in sorted(by_command.items(), key=lambda item: min(r["started_at"] for r in item[1])):
-        start = dt.datetime.fromisoformat(min(r["started_at"] for r in group))
-        end = dt.datetime.fromisoformat(max(r["finished_at"] for r in group))
         jobs = "/".join(sorted({str(r.get("host", {}).get("jobs", 1)) for r in group}))
-        rows.append(
-            f"| `{command}` | {len(group)} | {jobs} | **{_duration((end - start).total_seconds())}** |"
-        )
+        rows.append(f"| `{command}` | {len(group)} | {jobs} | **{_duration(busy_seconds(group))}** |")
+    rows.append(f"| all of the above | {len(runs)} | | **{_duration(busy_seconds(runs))}** |")
     return "\n".join(rows)
 
 

@@ -122,6 +122,19 @@ def test_report_shows_the_wall_time_and_the_transfer_table(results):
     assert rows[2].endswith("| 100% | 95% |")
 
 
+def test_busy_time_counts_concurrent_runs_once_and_skips_pauses(make_line):
+    def run(start, end):
+        line = make_line("index", ["r0c0"])
+        line["started_at"], line["finished_at"] = (
+            f"2026-12-12T10:{start}:00+00:00",
+            f"2026-12-12T10:{end}:00+00:00",
+        )
+        return line
+
+    # 00-04 and 02-06 overlap (6 min), a pause, then 30-31 (1 min)
+    assert report.busy_seconds([run("30", "31"), run("02", "06"), run("00", "04")]) == 7 * 60
+
+
 def test_a_shortfall_is_said_so(tmp_path, make_line):
     path = tmp_path / "results.jsonl"
     lines = [make_line("pixel", GOALS[:k], subset_index=0) for k in (1, 2, 3)]
