@@ -40,6 +40,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from experiments.subsets import informative_subset, random_subsets
+from lerobot_paramskill.cpu_share import CpuShare
 from lerobot_paramskill.results import GoalGridResult
 from sim_envs.goals import GRID_3X3, goal_name
 from sim_envs.layouts import LAYOUTS
@@ -54,31 +55,6 @@ RESULTS_FILE = "results.jsonl"
 # (see experiments/views.py); "all": with the whole recording's (LeRobot's behaviour for --dataset.episodes).
 STATS_MODES = ("subset", "all")
 ENV_DEFAULTS = {"MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl", "HF_HUB_OFFLINE": "1"}
-
-
-@dataclass(frozen=True)
-class CpuShare:
-    """How one of ``jobs`` concurrent runs uses its share of the cores.
-
-    The model's OpenMP threads and LeRobot's data-loading workers must not outnumber the cores: on 2 cores
-    the default (2 torch threads + 2 workers) trains at 368 samples/s, 1 thread + 1 worker at 584, and two
-    concurrent runs with 1 thread and no worker each at 333 + 318 (measured with lerobot-train, batch 32).
-    """
-
-    threads: int
-    num_workers: int
-
-    @classmethod
-    def of(cls, jobs: int, cpus: int | None = None) -> CpuShare:
-        share = max(1, (cpus or os.cpu_count() or 1) // jobs)
-        if share == 1:  # a worker process would only take turns with the training loop on one core
-            return cls(threads=1, num_workers=0)
-        workers = max(1, share // 4)  # one worker decodes ~1000 frames/s, what ~3 threads of training use
-        return cls(threads=share - workers, num_workers=workers)
-
-    @property
-    def env(self) -> dict[str, str]:
-        return {"OMP_NUM_THREADS": str(self.threads), "MKL_NUM_THREADS": str(self.threads)}
 
 
 def goal_repr_of(tau: str) -> str:

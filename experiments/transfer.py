@@ -25,12 +25,12 @@ from pathlib import Path
 from experiments.sweep import (
     RESULTS_FILE,
     CommandFailed,
-    CpuShare,
     _bin,
     append_result,
     load_results,
     run_logged,
 )
+from lerobot_paramskill.cpu_share import CpuShare
 from lerobot_paramskill.results import GoalGridResult
 
 TRANSFER_FILE = "transfer.jsonl"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shlex
 import shutil
 import subprocess
@@ -16,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from lerobot_paramskill.cpu_share import CpuShare
 from lerobot_paramskill.results import GoalGridResult
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
@@ -32,7 +34,8 @@ def _bin(name: str) -> str:
 def _run(step: str, cmd: list[str]) -> float:
     print(f"\n=== {step} ===\n$ {shlex.join(cmd)}", flush=True)
     start = time.monotonic()
-    subprocess.run(cmd, check=True)
+    # One run on all the cores, without oversubscribing them (the user's own settings win).
+    subprocess.run(cmd, check=True, env={**CpuShare.of(1).env, **os.environ})
     return time.monotonic() - start
 
 
@@ -40,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="paramskill-demo", description=__doc__)
     parser.add_argument("--output-dir", type=Path, default=Path("outputs/demo"))
     parser.add_argument("--episodes-per-goal", type=int, default=50)
-    parser.add_argument("--steps", type=int, default=2000, help="training steps")
+    parser.add_argument("--steps", type=int, help="training steps (default: the preset's)")
     parser.add_argument("--eval-episodes", type=int, default=20, help="evaluation episodes per goal")
     parser.add_argument("--fresh", action="store_true", help="delete earlier demo outputs first")
     args = parser.parse_args(argv)
@@ -80,7 +83,8 @@ def main(argv: list[str] | None = None) -> int:
                 f"--dataset.repo_id={REPO_ID}",
                 f"--dataset.root={dataset}",
                 f"--output_dir={train}",
-                f"--steps={args.steps}",
+                f"--num_workers={CpuShare.of(1).num_workers}",
+                *([f"--steps={args.steps}"] if args.steps else []),
                 "--policy.push_to_hub=false",
             ],
         )

@@ -13,7 +13,6 @@ from experiments.subsets import informative_subset
 from experiments.sweep import (
     GOALS,
     CommandFailed,
-    CpuShare,
     Sweep,
     SweepConfig,
     load_results,
@@ -21,6 +20,7 @@ from experiments.sweep import (
     plan_runs,
     predicted_episodes,
 )
+from lerobot_paramskill.cpu_share import CpuShare
 from sim_envs.goals import goal_name
 
 
