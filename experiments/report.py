@@ -24,7 +24,7 @@ from pathlib import Path
 from experiments.subsets import informative_subset
 from experiments.sweep import RESULTS_FILE, TAUS, load_results
 from experiments.transfer import CONDITIONS, load_transfer
-from sim_envs.goals import GRID_3X3, goal_name
+from sim_envs.goals import GRID_3X3, goal_name, parse_goal
 
 FULL = 100.0 - 1e-9  # "100% on all 9 goals"
 
@@ -354,6 +354,7 @@ def env_section(env: str, variants: list[Variant], figure_link: str) -> str:
         lines.append(f"| {k} | " + " | ".join(cells) + " |")
     if any(v.has_informative() for v in variants):
         lines += ["", _informative_vs_random(variants)]
+    lines += ["", span_section(variants)]
     lines += [
         "",
         "### Seen and unseen goals",
@@ -381,6 +382,50 @@ def env_section(env: str, variants: list[Variant], figure_link: str) -> str:
             )
     lines += ["", "</details>", ""]
     return "\n".join(lines)
+
+
+def spans_grid(subset: list[str]) -> bool:
+    """Whether the training goals span both grid axes (not all on one row, column or diagonal line)."""
+    points = [parse_goal(name) for name in subset]
+    (r0, c0), rest = points[0], points[1:]
+    # collinear iff every cross product with the first displacement vanishes
+    if len(rest) < 2:
+        return False
+    (dr, dc) = (rest[0][0] - r0, rest[0][1] - c0)
+    return any(dr * (c - c0) - dc * (r - r0) != 0 for r, c in rest[1:])
+
+
+def span_section(variants: list[Variant]) -> str:
+    """Success of spanning vs collinear training subsets, the reason a linear goal path generalises or not."""
+    rows = []
+    for v in variants:
+        runs = [r for r in v.runs if 2 <= r["k"] < len(r["success"])]
+        spanning = [r["overall"] for r in runs if spans_grid(r["subset"])]
+        collinear = [r["overall"] for r in runs if not spans_grid(r["subset"])]
+        full = sum(x >= FULL for x in spanning)
+
+        def cell(values: list[float]) -> str:
+            return f"{pct(statistics.median(values))} ({len(values)})" if values else "–"
+
+        rows.append(
+            f"| {v.label} | {cell(spanning)} | {full} of {len(spanning)} | {cell(collinear)} | "
+            f"{sum(x >= FULL for x in collinear)} of {len(collinear)} |"
+        )
+    return "\n".join(
+        [
+            "### Why some subsets fail: training goals that span the grid",
+            "",
+            "The CPU presets predict the final pose through a linear path from tau (`aux_goal_skip`). "
+            "Goals on one line (a row, a column or a diagonal) determine that map only along their line, "
+            "so a policy trained on them reaches that line's goals and no others; goals that span both axes determine "
+            "it everywhere. Runs with 2 <= k < 9, success on all 9 goals:",
+            "",
+            "| variant | spanning subsets: median (runs) | spanning: 100% on all 9 "
+            "| collinear subsets: median (runs) | collinear: 100% on all 9 |",
+            "|---|---|---|---|---|",
+            *rows,
+        ]
+    )
 
 
 def _informative_vs_random(variants: list[Variant]) -> str:

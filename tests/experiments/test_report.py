@@ -135,6 +135,21 @@ def test_busy_time_counts_concurrent_runs_once_and_skips_pauses(make_line):
     assert report.busy_seconds([run("30", "31"), run("02", "06"), run("00", "04")]) == 7 * 60
 
 
+@pytest.mark.parametrize(
+    ("subset", "spans"),
+    [
+        (["r0c0", "r0c2"], False),
+        (["r0c1", "r1c1", "r2c1"], False),
+        (["r0c0", "r1c1", "r2c2"], False),
+        (["r0c0", "r0c2", "r2c0"], True),
+        (["r1c1", "r1c2", "r2c0"], True),
+        (GOALS, True),
+    ],
+)
+def test_spanning_subsets(subset, spans):
+    assert report.spans_grid(subset) is spans
+
+
 def test_a_shortfall_is_said_so(tmp_path, make_line):
     path = tmp_path / "results.jsonl"
     lines = [make_line("pixel", GOALS[:k], subset_index=0) for k in (1, 2, 3)]
