@@ -415,10 +415,11 @@ def span_section(variants: list[Variant]) -> str:
         [
             "### Why some subsets fail: training goals that span the grid",
             "",
-            "The CPU presets predict the final pose through a linear path from tau (`aux_goal_skip`). "
-            "Goals on one line (a row, a column or a diagonal) determine that map only along their line, "
-            "so a policy trained on them reaches that line's goals and no others; goals that span both axes determine "
-            "it everywhere. Runs with 2 <= k < 9, success on all 9 goals:",
+            "The CPU presets predict the final pose through a linear path from tau "
+            "(`aux_goal_skip`). Goals on one line (a row, a column or a diagonal) determine that map "
+            "only along their line, so a policy trained on them reaches that line's goals and no "
+            "others; goals that span both axes determine it everywhere. Runs with 2 <= k < 9, success "
+            "on all 9 goals:",
             "",
             "| variant | spanning subsets: median (runs) | spanning: 100% on all 9 "
             "| collinear subsets: median (runs) | collinear: 100% on all 9 |",
