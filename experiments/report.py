@@ -43,6 +43,13 @@ PAPER: dict[str, dict[str, dict]] = {
     },
     "peg": {"index": {"best": 3, "text": "3/9 (Table 1)"}},
 }
+# The paper's claims for other arrangements (Section IV): no Table 1 values, only what it reports in words.
+PAPER_LAYOUTS: dict[tuple[str, str], dict[str, dict]] = {
+    ("button2d", "shift"): {
+        "index": {"text": "randomly placed grid: needs vision, still reaches every goal; 50 demos suffice"},
+        "pixel": {"text": "randomly placed grid: transfers"},
+    },
+}
 ENV_TITLES = {"button2d": "2D button grid", "button": "3D button panel", "peg": "peg insertion"}
 
 
@@ -59,6 +66,17 @@ class Variant:
     setting: tuple
     label: str = ""
     runs: list[dict] = field(default_factory=list)
+
+    @property
+    def layout(self) -> str:
+        return self.setting[6]
+
+    @property
+    def paper(self) -> dict:
+        """The paper's values for this variant's tau, environment and arrangement."""
+        if self.layout == "grid":
+            return PAPER.get(self.env, {}).get(self.tau, {})
+        return PAPER_LAYOUTS.get((self.env, self.layout), {}).get(self.tau, {})
 
     @property
     def ks(self) -> list[int]:
@@ -217,7 +235,7 @@ def _verdict(ours: int | None, paper: int | None, variant: Variant) -> str:
 
 
 def _comparison(v: Variant) -> str:
-    paper = PAPER.get(v.env, {}).get(v.tau, {})
+    paper = v.paper
     parts = []
     if "any" in paper:
         parts.append("every subset: " + _verdict(v.lowest_k_every_subset(), paper["any"], v))
@@ -319,7 +337,7 @@ def env_section(env: str, variants: list[Variant], figure_link: str) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for v in variants:
-        paper = PAPER.get(env, {}).get(v.tau, {})
+        paper = v.paper
         informative = _k(v.lowest_k_informative(), v) if v.has_informative() else "not run"
         lines.append(
             f"| {v.label} | {_k(v.lowest_k_every_subset(), v)} | {_paper_k(paper, 'any')} | "
@@ -506,7 +524,7 @@ def build_report(
     ]
     for env, variants in per_env.items():
         figure = figures_dir / f"fig5_{env}.png"
-        plot_fig5(env, variants, figure)
+        plot_fig5(env, [v for v in variants if v.layout == "grid"], figure)
         page.append(env_section(env, variants, f"{figure_prefix}{figure.name}"))
     transferred = [line for path in files for line in load_transfer(path.parent)]
     if transferred:

@@ -150,6 +150,21 @@ def test_spanning_subsets(subset, spans):
     assert report.spans_grid(subset) is spans
 
 
+def test_other_arrangements_are_compared_with_what_the_paper_says_of_them(tmp_path, make_line):
+    grid, shifted = make_line("index", GOALS, ALL), make_line("index", GOALS, _partial(0.0))
+    shifted["layout"], shifted["run_id"] = "shift", shifted["run_id"] + "_shift"
+    variants = {v.layout: v for v in report.group_variants([grid, shifted])["button2d"]}
+    assert variants["shift"].label == "index (1500 steps, 50 demos, shift layout)"
+    assert "randomly placed grid" in variants["shift"].paper["text"] and "any" not in variants["shift"].paper
+    assert variants["grid"].paper["any"] == 7
+    path = tmp_path / "results.jsonl"
+    path.write_text(json.dumps(grid) + "\n" + json.dumps(shifted) + "\n")
+    text = report.build_report(path, tmp_path / "fig", "fig/", "python -m experiments.report x")
+    table1 = text.split("### Lowest number of training goals")[1].split("###")[0]
+    shift_row = next(l for l in table1.splitlines() if l.startswith("| index (1500 steps, 50 demos, shift"))
+    assert "7/9" not in shift_row and "randomly placed grid" in shift_row
+
+
 def test_a_shortfall_is_said_so(tmp_path, make_line):
     path = tmp_path / "results.jsonl"
     lines = [make_line("pixel", GOALS[:k], subset_index=0) for k in (1, 2, 3)]
