@@ -161,7 +161,7 @@ def test_other_arrangements_are_compared_with_what_the_paper_says_of_them(tmp_pa
     path.write_text(json.dumps(grid) + "\n" + json.dumps(shifted) + "\n")
     text = report.build_report(path, tmp_path / "fig", "fig/", "python -m experiments.report x")
     table1 = text.split("### Lowest number of training goals")[1].split("###")[0]
-    shift_row = next(l for l in table1.splitlines() if l.startswith("| index (1500 steps, 50 demos, shift"))
+    shift_row = next(r for r in table1.splitlines() if r.startswith("| index (1500 steps, 50 demos, shift"))
     assert "7/9" not in shift_row and "randomly placed grid" in shift_row
 
 
