@@ -43,7 +43,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="paramskill-demo", description=__doc__)
     parser.add_argument("--output-dir", type=Path, default=Path("outputs/demo"))
     parser.add_argument("--episodes-per-goal", type=int, default=50)
-    parser.add_argument("--steps", type=int, help="training steps (default: the preset's)")
+    # Twice the preset's 1000 steps: at 1000 the far corner r2c2 reached 10% (85% of unseen goals), and the
+    # main job should not be a coin toss (see README, "Reproducing the paper's experiments").
+    parser.add_argument("--steps", type=int, default=2000, help="training steps (default 2000)")
     parser.add_argument("--eval-episodes", type=int, default=20, help="evaluation episodes per goal")
     parser.add_argument("--fresh", action="store_true", help="delete earlier demo outputs first")
     args = parser.parse_args(argv)
@@ -84,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"--dataset.root={dataset}",
                 f"--output_dir={train}",
                 f"--num_workers={CpuShare.of(1).num_workers}",
-                *([f"--steps={args.steps}"] if args.steps else []),
+                f"--steps={args.steps}",
                 "--policy.push_to_hub=false",
             ],
         )
