@@ -43,9 +43,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="paramskill-demo", description=__doc__)
     parser.add_argument("--output-dir", type=Path, default=Path("outputs/demo"))
     parser.add_argument("--episodes-per-goal", type=int, default=50)
-    # Twice the preset's 1000 steps: at 1000 the far corner r2c2 reached 10% (85% of unseen goals), and the
-    # main job should not be a coin toss (see README, "Reproducing the paper's experiments").
+    # The main job trains the paper's way (2000 steps of 64 at lr 5e-4), not the sweep's cheaper preset
+    # (1000 of 32 at 2e-3): measured on these 3 goals, the preset lost r2c2 (10%) and 2000 steps of it lost
+    # the seen r2c0 (5%), while this recipe reached 100%, 100% and 93.3% of unseen goals in its three runs.
     parser.add_argument("--steps", type=int, default=2000, help="training steps (default 2000)")
+    parser.add_argument("--batch-size", type=int, default=64)
+    parser.add_argument("--lr", type=float, default=5e-4, help="NovoGrad learning rate (default 5e-4)")
     parser.add_argument("--eval-episodes", type=int, default=20, help="evaluation episodes per goal")
     parser.add_argument("--fresh", action="store_true", help="delete earlier demo outputs first")
     args = parser.parse_args(argv)
@@ -87,6 +90,9 @@ def main(argv: list[str] | None = None) -> int:
                 f"--output_dir={train}",
                 f"--num_workers={CpuShare.of(1).num_workers}",
                 f"--steps={args.steps}",
+                f"--batch_size={args.batch_size}",
+                f"--policy.optimizer_lr={args.lr}",
+                "--env_eval_freq=0",  # step 3 evaluates every goal; no sim eval inside training
                 "--policy.push_to_hub=false",
             ],
         )
