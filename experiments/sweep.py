@@ -214,21 +214,24 @@ def plan_runs(config: SweepConfig) -> list[RunSpec]:
     return runs
 
 
-def load_results(path: Path) -> dict[str, dict]:
-    """results.jsonl as {run_id: line}; a torn last line (a killed sweep) is ignored."""
-    results = {}
+def read_jsonl(path: Path) -> list[dict]:
+    """The lines of a results file; a torn last line (a killed sweep) is skipped with a message."""
+    lines = []
     if not path.exists():
-        return results
+        return lines
     for number, text in enumerate(path.read_text().splitlines(), 1):
         if not text.strip():
             continue
         try:
-            line = json.loads(text)
+            lines.append(json.loads(text))
         except json.JSONDecodeError:
             print(f"paramskill-sweep: skipping unreadable line {number} of {path}", file=sys.stderr)
-            continue
-        results[line["run_id"]] = line
-    return results
+    return lines
+
+
+def load_results(path: Path) -> dict[str, dict]:
+    """results.jsonl as {run_id: line}."""
+    return {line["run_id"]: line for line in read_jsonl(path)}
 
 
 def append_result(path: Path, line: dict) -> None:

@@ -28,6 +28,7 @@ from experiments.sweep import (
     _bin,
     append_result,
     load_results,
+    read_jsonl,
     run_logged,
 )
 from lerobot_paramskill.cpu_share import CpuShare
@@ -99,11 +100,11 @@ def run_transfer(
     if not results:
         raise ValueError(f"{sweep_dir / RESULTS_FILE} holds no runs: run paramskill-sweep first")
     path = sweep_dir / TRANSFER_FILE
-    done = {transfer_key(line) for line in _load(path)}
+    done = {transfer_key(line) for line in read_jsonl(path)}
     added = []
     for run in select_runs(results, taus, k):
         for condition in conditions:
-            if f"{run['run_id']}@{condition}" in done:
+            if transfer_key({"run_id": run["run_id"], "condition": condition}) in done:
                 continue
             out = sweep_dir / "transfer" / run["run_id"] / condition
             if out.exists():  # a killed evaluation: lerobot-eval output is rewritten whole
@@ -136,15 +137,9 @@ def run_transfer(
     return added
 
 
-def _load(path: Path) -> list[dict]:
-    if not path.exists():
-        return []
-    return [json.loads(t) for t in path.read_text().splitlines() if t.strip().endswith("}")]
-
-
 def load_transfer(sweep_dir: Path) -> list[dict]:
     """transfer.jsonl's lines, the last one per (run, condition)."""
-    return list({transfer_key(line): line for line in _load(sweep_dir / TRANSFER_FILE)}.values())
+    return list({transfer_key(line): line for line in read_jsonl(sweep_dir / TRANSFER_FILE)}.values())
 
 
 def main(argv: list[str] | None = None) -> int:
