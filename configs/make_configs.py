@@ -9,6 +9,10 @@ Each preset is a partial LeRobot TrainPipelineConfig: the dataset is given on th
 - `paper`: the paper's network, 160x120 images and 50 epochs of 9 goals x 100 demos; for a GPU.
 - tau variants: `index`, `pixel`, `onehot` (record with that `--goal-repr`) and `ablated` (no goal input,
   the paper's baseline; any recording).
+- peers `button2d_act_cpu` and `button2d_diffusion_cpu`: LeRobot's own ACT and Diffusion Policy given index
+  tau as `observation.environment_state` (record with `--goal-env-state`) and the RGB camera (both take
+  every image feature as a camera, and a 1-channel depth map breaks their ResNet), trained from scratch
+  (`pretrained_backbone_weights: null`: offline, and the scenes are not ImageNet's).
 """
 
 from __future__ import annotations
@@ -72,8 +76,70 @@ def preset(env: str, tau: str, size: str) -> dict:
     }
 
 
+# Peers: (policy settings, steps, batch size). Action chunks are sized to the 60-step episodes of the grid
+# (ACT's default chunk of 100 is longer than an episode), the Diffusion U-Net is shrunk 4x for a CPU, and both
+# train on the same ~32k samples as the ParamSkill CPU preset (1000 x 32).
+PEERS = {
+    "act": (
+        {"chunk_size": 10, "n_action_steps": 10, "optimizer_lr": 1e-4, "optimizer_lr_backbone": 1e-4},
+        4000,
+        8,
+    ),
+    "diffusion": (
+        {
+            "n_obs_steps": 2,
+            "horizon": 16,
+            "n_action_steps": 8,
+            "drop_n_last_frames": 7,
+            "down_dims": [128, 256, 512],
+            "use_group_norm": True,
+            "num_inference_steps": 10,
+        },
+        4000,
+        8,
+    ),
+}
+PEER_ENV = "button2d"
+PEER_HISTORY = 5  # EE positions in observation.state (record/dataset_spec.py HISTORY_LENGTH)
+
+
+def peer_preset(policy: str) -> dict:
+    settings, steps, batch_size = PEERS[policy]
+    width, height = SIZES["cpu"]["image"]
+    ee_dim, goal_dim = 2, 2  # the 2D grid: planar EE, index tau (row, col)
+    return {
+        "policy": {
+            "type": policy,
+            **settings,
+            "pretrained_backbone_weights": None,
+            "input_features": {
+                "observation.images.rgb": {"type": "VISUAL", "shape": [3, height, width]},
+                "observation.state": {"type": "STATE", "shape": [PEER_HISTORY * ee_dim]},
+                "observation.environment_state": {"type": "ENV", "shape": [goal_dim]},
+            },
+            "push_to_hub": False,
+        },
+        "env": {
+            "type": f"paramskill_{PEER_ENV}",
+            "goal_repr": "index",
+            "image_width": width,
+            "image_height": height,
+        },
+        "batch_size": batch_size,
+        "steps": steps,
+        "num_workers": 1,
+        "log_freq": 250,
+        "save_freq": steps,
+        "env_eval_freq": steps,
+        "eval": {"n_episodes": 10, "batch_size": 10, "use_async_envs": False},
+        "wandb": {"enable": False},
+    }
+
+
 def all_presets() -> dict[str, dict]:
-    return {f"{e}_{t}_{s}.json": preset(e, t, s) for e in ENVS for t in TAUS for s in SIZES}
+    presets = {f"{e}_{t}_{s}.json": preset(e, t, s) for e in ENVS for t in TAUS for s in SIZES}
+    presets.update({f"{PEER_ENV}_{p}_cpu.json": peer_preset(p) for p in PEERS})
+    return presets
 
 
 if __name__ == "__main__":

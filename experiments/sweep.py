@@ -49,6 +49,8 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = REPO_ROOT / "configs"
 ENVS = ("button2d", "button", "peg")
 TAUS = ("index", "pixel", "onehot", "ablated")
+# LeRobot's own policies, given index tau as `observation.environment_state` (configs/make_configs.py).
+PEERS = ("act", "diffusion")
 GOALS = [goal_name(g) for g in GRID_3X3]  # the 3x3 goal grid of all three environments, row-major
 RESULTS_FILE = "results.jsonl"
 # "subset": normalise with the training episodes' own statistics, as a recording of only those goals would
@@ -58,8 +60,8 @@ ENV_DEFAULTS = {"MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl", "HF_HUB_OFFLINE"
 
 
 def goal_repr_of(tau: str) -> str:
-    """The recording a tau variant trains on: ablated tau ignores the goal, so it reuses the index one."""
-    return "index" if tau == "ablated" else tau
+    """The recording a variant trains on: ablated tau ignores the goal and the peers take index tau."""
+    return "index" if tau == "ablated" or tau in PEERS else tau
 
 
 def preset_path(env: str, tau: str, size: str) -> Path:
@@ -162,9 +164,9 @@ class SweepConfig:
         self.out = Path(self.out)
         if self.env not in ENVS:
             raise ValueError(f"env={self.env!r}: choose one of {', '.join(ENVS)}")
-        unknown = [t for t in self.taus if t not in TAUS]
+        unknown = [t for t in self.taus if t not in TAUS + PEERS]
         if unknown or not self.taus:
-            raise ValueError(f"taus={list(self.taus)}: choose among {', '.join(TAUS)}")
+            raise ValueError(f"taus={list(self.taus)}: choose among {', '.join(TAUS + PEERS)}")
         bad_k = [k for k in self.ks if not 1 <= k <= len(GOALS)]
         if bad_k or not self.ks:
             raise ValueError(f"ks={list(self.ks)}: subset sizes must be between 1 and {len(GOALS)}")
@@ -256,11 +258,14 @@ class DatasetSpec:
     seed: int
     out: Path
     layout: str = "grid"
+    goal_env_state: bool = False  # tau also recorded as observation.environment_state (for the peers)
 
     @property
     def name(self) -> str:
         layout = "" if self.layout == "grid" else f"_{self.layout}"
-        return f"{self.env}_{self.goal_repr}{layout}_{self.image_width}x{self.image_height}_seed{self.seed}"
+        env_state = "_envstate" if self.goal_env_state else ""
+        size = f"{self.image_width}x{self.image_height}"
+        return f"{self.env}_{self.goal_repr}{layout}{env_state}_{size}_seed{self.seed}"
 
     @property
     def repo_id(self) -> str:
@@ -299,6 +304,8 @@ def record_command(ds: DatasetSpec, episodes_per_goal: int, resume: bool) -> lis
         "--layout",
         ds.layout,
     ]
+    if ds.goal_env_state:
+        cmd.append("--goal-env-state")
     return cmd + (["--resume"] if resume else [])
 
 
@@ -416,6 +423,7 @@ class Sweep:
             seed=self.config.seed,
             out=self.config.out,
             layout=self.config.layout,
+            goal_env_state=tau in PEERS,
         )
 
     def recorded_episodes(self, ds: DatasetSpec) -> dict[str, list[int]]:
@@ -690,7 +698,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", type=Path, help="sweep folder (default: outputs/sweep/<env>)")
     parser.add_argument("--env", default="button2d", choices=ENVS)
     parser.add_argument(
-        "--taus", default=",".join(TAUS), help=f"comma-separated tau variants (default: {','.join(TAUS)})"
+        "--taus",
+        default=",".join(TAUS),
+        help=f"comma-separated tau variants (default: {','.join(TAUS)}) and LeRobot peers "
+        f"({','.join(PEERS)}: index tau as observation.environment_state)",
     )
     parser.add_argument("--ks", default="1-9", help='training-subset sizes: "1-9" (default), "1,3,9", ...')
     parser.add_argument("--subsets-per-k", type=int, default=3, help="random subsets per k (default 3)")

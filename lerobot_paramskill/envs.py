@@ -2,7 +2,9 @@
 
 `create_envs` builds one vector env per goal, named by the goal ("r0c2"), so `lerobot-eval` reports success
 per goal in `eval_info.json` and writes videos per goal. The env processor hands the policy depth exactly as
-a LeRobotDataset does in training: `observation.images.depth`, (B, 1, H, W) float32 millimetres.
+a LeRobotDataset does in training: `observation.images.depth`, (B, 1, H, W) float32 millimetres, and
+copies tau to `observation.environment_state`, where LeRobot's own policies (ACT, Diffusion Policy) read a
+goal (datasets recorded with `paramskill-record --goal-env-state` hold the same copy).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import gymnasium as gym
 from lerobot.configs import FeatureType, PipelineFeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
 from lerobot.processor import ObservationProcessorStep, PolicyProcessorPipeline, ProcessorStepRegistry
-from lerobot.utils.constants import ACTION, OBS_IMAGES, OBS_STATE, OBS_STR
+from lerobot.utils.constants import ACTION, OBS_ENV_STATE, OBS_IMAGES, OBS_STATE, OBS_STR
 
 import sim_envs
 from sim_envs.goals import goal_name, resolve_goals
@@ -48,6 +50,25 @@ class DepthToDatasetLayoutStep(ObservationProcessorStep):
         if RAW_DEPTH_KEY in observation_features:
             height, width, channels = observation_features.pop(RAW_DEPTH_KEY).shape
             observation_features[DEPTH_KEY] = PolicyFeature(FeatureType.VISUAL, (channels, height, width))
+        return features
+
+
+@dataclass
+@ProcessorStepRegistry.register(name="paramskill_goal_as_environment_state")
+class GoalAsEnvironmentStateStep(ObservationProcessorStep):
+    """Copies tau to `observation.environment_state` (policies that do not use it ignore the key)."""
+
+    def observation(self, observation: dict[str, Any]) -> dict[str, Any]:
+        if GOAL_KEY in observation:
+            observation[OBS_ENV_STATE] = observation[GOAL_KEY]
+        return observation
+
+    def transform_features(
+        self, features: dict[PipelineFeatureType, dict[str, PolicyFeature]]
+    ) -> dict[PipelineFeatureType, dict[str, PolicyFeature]]:
+        observation_features = features.get(PipelineFeatureType.OBSERVATION, {})
+        if GOAL_KEY in observation_features:
+            observation_features[OBS_ENV_STATE] = observation_features[GOAL_KEY]
         return features
 
 
@@ -140,7 +161,10 @@ class ParamSkillEnvConfig(EnvConfig):
         return envs
 
     def get_env_processors(self):
-        return PolicyProcessorPipeline(steps=[DepthToDatasetLayoutStep()]), PolicyProcessorPipeline(steps=[])
+        preprocessor = PolicyProcessorPipeline(
+            steps=[DepthToDatasetLayoutStep(), GoalAsEnvironmentStateStep()]
+        )
+        return preprocessor, PolicyProcessorPipeline(steps=[])
 
 
 @EnvConfig.register_subclass("paramskill_button2d")

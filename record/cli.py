@@ -52,6 +52,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="images: lossless PNG/TIFF, fastest to read; video: smaller, lossy (default: images)",
     )
     rec.add_argument(
+        "--goal-env-state",
+        action="store_true",
+        help="also write tau as observation.environment_state, where LeRobot's ACT and Diffusion Policy "
+        "read it",
+    )
+    rec.add_argument(
         "--resume", action="store_true", help="continue an existing dataset to the requested count"
     )
     rec.add_argument(
@@ -107,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
                 image_height=args.image_height,
                 resume=args.resume,
                 commit_every_s=args.commit_every,
+                goal_env_state=args.goal_env_state,
             )
             summary = record(config)
             print(summary.table())

@@ -13,6 +13,8 @@ import gymnasium as gym
 import numpy as np
 
 GOAL_KEY = "observation.goal_param"
+# LeRobot's key for non-proprioceptive state: ACT and Diffusion Policy read the goal from it.
+ENV_STATE_KEY = "observation.environment_state"
 AUX_TARGET_KEY = "final_ee_pos"  # not `observation.*`: a training target, never a policy input
 HISTORY_LENGTH = 5
 _AXES = ("x", "y", "z")
@@ -31,10 +33,11 @@ class RecordingInfo:
     goal_tasks: dict[str, str]
     goal_space_low: list[float]
     goal_space_high: list[float]
+    goal_env_state: bool = False  # tau also written as `observation.environment_state`
 
     def matches(self, other: RecordingInfo) -> list[str]:
         """Names of the settings in which ``other`` differs (empty when a resume is safe)."""
-        keys = ("env", "goal_repr", "layout", "visual", "goals")
+        keys = ("env", "goal_repr", "layout", "visual", "goals", "goal_env_state")
         return [k for k in keys if getattr(self, k) != getattr(other, k)]
 
 
@@ -49,7 +52,7 @@ def build_features(env: gym.Env, info: RecordingInfo, use_videos: bool) -> dict[
     history_names = [
         f"{axis}_t-{lag}" if lag else f"{axis}_t" for lag in range(HISTORY_LENGTH) for axis in axes
     ]
-    return {
+    features = {
         "observation.images.rgb": {"dtype": visual_dtype, "shape": (height, width, 3), "names": image_names},
         "observation.images.depth": {
             "dtype": visual_dtype,
@@ -70,6 +73,10 @@ def build_features(env: gym.Env, info: RecordingInfo, use_videos: bool) -> dict[
         "next.done": {"dtype": "bool", "shape": (1,), "names": None},
         "next.success": {"dtype": "bool", "shape": (1,), "names": None},
     }
+    if info.goal_env_state:
+        goal = features[GOAL_KEY]
+        features[ENV_STATE_KEY] = {"dtype": "float32", "shape": goal["shape"], "names": goal["names"]}
+    return features
 
 
 def recording_info_of(features: dict[str, dict]) -> RecordingInfo:
@@ -90,10 +97,14 @@ def episode_frames(
     outcomes: list[dict],
     final_ee_pos: np.ndarray,
     task: str,
+    goal_env_state: bool = False,
 ) -> list[dict]:
-    """One expert rollout as ``add_frame`` dicts: observation and action at t, then the step's results."""
+    """One expert rollout as ``add_frame`` dicts: observation and action at t, then the step's results.
+
+    ``goal_env_state``: also write tau under ``observation.environment_state``.
+    """
     final = np.asarray(final_ee_pos, dtype=np.float32)
-    return [
+    frames = [
         {
             "observation.images.rgb": obs["pixels"]["rgb"],
             "observation.images.depth": obs["depth"],
@@ -108,3 +119,7 @@ def episode_frames(
         }
         for obs, action, outcome in zip(observations, actions, outcomes, strict=True)
     ]
+    if goal_env_state:
+        for frame in frames:
+            frame[ENV_STATE_KEY] = frame[GOAL_KEY]
+    return frames

@@ -44,6 +44,7 @@ class RecordConfig:
     image_height: int = 120
     resume: bool = False
     commit_every_s: float = 10.0
+    goal_env_state: bool = False
     image_writer_threads: int = 4
     progress: bool = True
 
@@ -102,6 +103,7 @@ def recording_info(config: RecordConfig, env: gym.Env, goals: list) -> Recording
         goal_tasks={goal_name(g): base.task_description(g) for g in base.all_goals},
         goal_space_low=[float(x) for x in base.goal_space_low],
         goal_space_high=[float(x) for x in base.goal_space_high],
+        goal_env_state=config.goal_env_state,
     )
 
 
@@ -114,7 +116,7 @@ def episode_seed(seed: int, goal: tuple[int, int], episode: int, attempt: int) -
     return int(np.random.SeedSequence([seed, *goal, episode, attempt]).generate_state(1)[0])
 
 
-def rollout(env: gym.Env, expert, goal, seed: int) -> tuple[list[dict], bool]:
+def rollout(env: gym.Env, expert, goal, seed: int, goal_env_state: bool = False) -> tuple[list[dict], bool]:
     """Run the expert for one episode; returns its frames and whether it succeeded."""
     obs, info = env.reset(seed=seed, options={"goal": goal})
     expert.reset()
@@ -129,7 +131,8 @@ def rollout(env: gym.Env, expert, goal, seed: int) -> tuple[list[dict], bool]:
             break
     base = env.unwrapped
     task = base.task_description(goal)
-    return episode_frames(observations, actions, outcomes, base.ee_pos, task), bool(info["is_success"])
+    frames = episode_frames(observations, actions, outcomes, base.ee_pos, task, goal_env_state)
+    return frames, bool(info["is_success"])
 
 
 def _check_root(config: RecordConfig, info: RecordingInfo) -> None:
@@ -197,7 +200,8 @@ def record(config: RecordConfig) -> RecordSummary:
     try:
         for goal, k in todo:
             for attempt in range(MAX_CONSECUTIVE_FAILURES):
-                frames, success = rollout(env, expert, goal, episode_seed(config.seed, goal, k, attempt))
+                seed = episode_seed(config.seed, goal, k, attempt)
+                frames, success = rollout(env, expert, goal, seed, config.goal_env_state)
                 if success:
                     break
                 summary.discarded += 1

@@ -17,6 +17,7 @@ def _line(
     steps: int = 1500,
     train_s: float = 200.0,
     eval_s: float = 40.0,
+    batch_size: int = 32,
 ) -> dict:
     """A results line; ``success`` defaults to 100% on seen goals and 0% on unseen ones."""
     if success is None:
@@ -27,7 +28,7 @@ def _line(
         "run_id": f"{env}_{tau}_k{len(subset)}_{'-'.join(subset)}_steps{steps}",
         "env": env,
         "tau": tau,
-        "goal_repr": "index" if tau == "ablated" else tau,
+        "goal_repr": "index" if tau in ("ablated", "act", "diffusion") else tau,
         "k": len(subset),
         "subset": sorted(subset),
         "subset_index": subset_index,
@@ -49,6 +50,7 @@ def _line(
         "started_at": "2026-12-12T10:00:00+00:00",
         "finished_at": "2026-12-12T10:04:00+00:00",
         "preset": f"configs/{env}_{tau}_cpu.json",
+        "preset_config": {"batch_size": batch_size, "steps": steps},
         "train_args": [],
         "commands": {"record": ["paramskill-record"], "train": "lerobot-train", "eval": "lerobot-eval"},
         "sweep_command": "paramskill-sweep --out outputs/sweep/test",

@@ -183,6 +183,22 @@ def test_settings_are_kept_apart(tmp_path, make_line):
     assert labels == ["index (1500 steps, 50 demos)", "index (500 steps, 50 demos)"]
 
 
+def test_peers_get_their_own_table_beside_paramskill_on_the_same_goals(results, tmp_path, make_line):
+    informative = ["r0c0", "r0c2", "r2c0"]
+    peers = tmp_path / "peers" / "results.jsonl"
+    peers.parent.mkdir()
+    act = make_line("act", informative, _partial(0.0), steps=4000, train_s=1600.0, batch_size=8)
+    peers.write_text(json.dumps(act) + "\n")
+    text = report.build_report([results, peers], tmp_path / "fig", "fig/", "python -m experiments.report x")
+    table = text.split("## LeRobot's own policies on the same goals")[1]
+    rows = [r for r in table.splitlines() if r.startswith("| ") and "r0c0,r0c2,r2c0" in r]
+    assert rows == [
+        "| ParamSkill (index tau) | 3 | r0c0,r0c2,r2c0 | 1500 x 32 | 3.3 min | 240 | 100% | 100% | 100% |",
+        "| ACT | 3 | r0c0,r0c2,r2c0 | 4000 x 8 | 26.7 min | 20 | 66.7% | 100% | 88.9% |",
+    ]
+    assert "act" not in text.split("## LeRobot's own")[0].split("### Lowest number")[1]  # not a tau variant
+
+
 def test_empty_results_are_an_error(tmp_path, capsys):
     (tmp_path / "results.jsonl").write_text("")
     assert report.main([str(tmp_path)]) == 2

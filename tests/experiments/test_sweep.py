@@ -150,6 +150,20 @@ def test_commands(tmp_path):
     assert plan_runs(_config(tmp_path, taus=["ablated"], stats="all"))[0].run_id == plain.run_id + "_allstats"
 
 
+def test_peers_train_on_an_index_recording_with_tau_as_environment_state(tmp_path):
+    config = _config(tmp_path, taus=["index", "act", "diffusion"])
+    sweep = Sweep(config)
+    index, act, diffusion = (sweep.dataset(t) for t in ("index", "act", "diffusion"))
+    assert act == diffusion and act.goal_repr == "index" and act.goal_env_state
+    assert act.name != index.name and not index.goal_env_state
+    assert "--goal-env-state" in sweep_mod.record_command(act, 50, resume=False)
+    assert "--goal-env-state" not in sweep_mod.record_command(index, 50, resume=False)
+    spec = next(s for s in plan_runs(config) if s.tau == "act")
+    train = sweep_mod.train_command(spec, act, [0], tmp_path / "t", config)
+    assert _arg(train, "--config_path").endswith("configs/button2d_act_cpu.json")
+    assert {r.steps for r in plan_runs(config)} == {10}
+
+
 def test_predicted_episodes_follow_the_round_robin_recording():
     assert predicted_episodes(["r0c0", "r2c2"], 2) == [0, 8, 9, 17]
 

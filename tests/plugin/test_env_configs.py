@@ -14,6 +14,7 @@ from lerobot.datasets.lerobot_dataset import LeRobotDataset
 from lerobot.envs.factory import make_env, make_env_config
 from lerobot.envs.utils import env_to_policy_features, preprocess_observation
 from lerobot.policies.factory import make_policy, make_pre_post_processors
+from lerobot.utils.constants import OBS_ENV_STATE
 from lerobot.utils.feature_utils import dataset_to_policy_features
 
 import lerobot_policy_paramskill  # noqa: F401  (registers the env types, as plugin discovery does)
@@ -104,6 +105,8 @@ def test_eval_path_hands_the_policy_what_training_does(recorded):
         assert evaluated[key].shape == trained[key].shape, key
         assert evaluated[key].dtype == trained[key].dtype, key
         torch.testing.assert_close(evaluated[key], trained[key], atol=1e-3, rtol=1e-5, msg=key)
+    # LeRobot's own policies read the goal from the environment state.
+    torch.testing.assert_close(evaluated[OBS_ENV_STATE], evaluated["observation.goal_param"])
 
     # And the policy, through its own preprocessor, acts the same on both.
     policy = make_policy(ParamSkillConfig(device="cpu"), ds_meta=dataset.meta)
@@ -125,10 +128,17 @@ def test_config_presets_parse_as_lerobot_train_configs(preset, tmp_path):
         args=[f"--dataset.repo_id={REPO_ID}", f"--output_dir={tmp_path / 'out'}"],
     )
     raw = json.loads(path.read_text())
-    assert config.policy.type == "paramskill" and config.env.type == raw["env"]["type"]
-    assert config.policy.use_goal == raw["policy"]["use_goal"]
+    assert config.policy.type == raw["policy"]["type"] and config.env.type == raw["env"]["type"]
     assert config.batch_size == raw["batch_size"] and config.steps == raw["steps"]
-    assert config.policy.optimizer_lr == raw["policy"]["optimizer_lr"]
+    if config.policy.type == "paramskill":
+        assert config.policy.use_goal == raw["policy"]["use_goal"]
+        assert config.policy.optimizer_lr == raw["policy"]["optimizer_lr"]
+    else:  # a peer: its declared inputs are what the env (and a --goal-env-state recording) provides
+        from_env = env_to_policy_features(config.env)
+        from_env[OBS_ENV_STATE] = from_env["observation.goal_param"]  # GoalAsEnvironmentStateStep
+        for key, feature in config.policy.input_features.items():
+            assert tuple(feature.shape) == tuple(from_env[key].shape), (preset, key)
+        assert config.policy.pretrained_backbone_weights is None  # no ImageNet download offline
 
 
 def test_config_presets_are_up_to_date():

@@ -15,7 +15,7 @@ import torch
 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
 import sim_envs
-from record.dataset_spec import AUX_TARGET_KEY, GOAL_KEY, build_features, recording_info_of
+from record.dataset_spec import AUX_TARGET_KEY, ENV_STATE_KEY, GOAL_KEY, build_features, recording_info_of
 from record.goal_episodes import episodes_for_goals, load_metadata
 from record.recorder import RecordConfig, episode_seed, make_env, record, recording_info, rollout
 from sim_envs.experts import make_expert
@@ -173,3 +173,22 @@ def test_dataset_viz_saves_rrd(recorded, tmp_path):
     assert result.returncode == 0, result.stderr[-2000:]
     (rrd,) = out.glob("*.rrd")
     assert rrd.stat().st_size > 10_000
+
+
+def test_goal_env_state_writes_tau_where_lerobot_policies_read_it(tmp_path):
+    config = tiny_config(tmp_path, goal_env_state=True)
+    record(config)
+    dataset = LeRobotDataset(REPO_ID, root=config.root)
+    feature = dataset.meta.features[ENV_STATE_KEY]
+    assert feature["shape"] == dataset.meta.features[GOAL_KEY]["shape"]
+    assert recording_info_of(dataset.meta.features).goal_env_state
+    for i in (0, len(dataset) - 1):
+        torch.testing.assert_close(dataset[i][ENV_STATE_KEY], dataset[i][GOAL_KEY])
+    # A resume must not mix frames with and without the key.
+    with pytest.raises(ValueError, match="goal_env_state"):
+        record(tiny_config(tmp_path, resume=True))
+
+
+def test_recordings_without_goal_env_state_do_not_hold_the_key(recorded):
+    _, _, dataset = recorded
+    assert ENV_STATE_KEY not in dataset.meta.features
