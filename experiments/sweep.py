@@ -170,9 +170,14 @@ class SweepConfig:
         bad_k = [k for k in self.ks if not 1 <= k <= len(GOALS)]
         if bad_k or not self.ks:
             raise ValueError(f"ks={list(self.ks)}: subset sizes must be between 1 and {len(GOALS)}")
-        for name in ("subsets_per_k", "episodes_per_goal", "eval_episodes", "eval_batch_size", "jobs"):
+        for name in ("episodes_per_goal", "eval_episodes", "eval_batch_size", "jobs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}={getattr(self, name)} must be at least 1")
+        if self.subsets_per_k < (0 if self.informative else 1):
+            raise ValueError(
+                f"subsets_per_k={self.subsets_per_k} must be at least 1 (0 only with --informative: "
+                "the informative subsets alone)"
+            )
         if self.layout not in LAYOUTS:
             raise ValueError(f"layout={self.layout!r}: choose one of {', '.join(LAYOUTS)}")
         if self.stats not in STATS_MODES:
@@ -188,7 +193,7 @@ def plan_runs(config: SweepConfig) -> list[RunSpec]:
     extra = tuple(config.train_args) + (("--",) + tuple(config.eval_args) if config.eval_args else ())
     steps = {t: config.steps or int(load_preset(config.env, t, config.size)["steps"]) for t in config.taus}
     for k in sorted(set(config.ks)):
-        drawn = random_subsets(GRID_3X3, k, config.subsets_per_k, config.seed)
+        drawn = random_subsets(GRID_3X3, k, config.subsets_per_k, config.seed) if config.subsets_per_k else []
         subsets = [tuple(goal_name(g) for g in s) for s in drawn]
         best = tuple(goal_name(g) for g in informative_subset(k, GRID_3X3))
         entries = [(s, i, config.informative and s == best) for i, s in enumerate(subsets)]
@@ -704,7 +709,12 @@ def build_parser() -> argparse.ArgumentParser:
         f"({','.join(PEERS)}: index tau as observation.environment_state)",
     )
     parser.add_argument("--ks", default="1-9", help='training-subset sizes: "1-9" (default), "1,3,9", ...')
-    parser.add_argument("--subsets-per-k", type=int, default=3, help="random subsets per k (default 3)")
+    parser.add_argument(
+        "--subsets-per-k",
+        type=int,
+        default=3,
+        help="random subsets per k (default 3; 0 with --informative: the informative subsets only)",
+    )
     parser.add_argument(
         "--informative", action="store_true", help="also train the informative subset of each k"
     )

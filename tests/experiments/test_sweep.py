@@ -121,6 +121,14 @@ def test_informative_subsets_are_added_once_and_marked(tmp_path):
     assert [r for r in informative if r.k == 9][0].subset_index == 0  # k=9: the one random subset itself
 
 
+def test_informative_subsets_alone(tmp_path):
+    runs = plan_runs(_config(tmp_path, ks=[3, 9], subsets_per_k=0, informative=True))
+    assert [r.goals for r in runs] == [("r0c0", "r0c2", "r2c0"), tuple(GOALS)]
+    assert all(r.informative and r.subset_index is None for r in runs)
+    with pytest.raises(ValueError, match="0 only with --informative"):
+        _config(tmp_path, subsets_per_k=0)
+
+
 def test_commands(tmp_path):
     config = _config(tmp_path, taus=["ablated"], train_args=["--batch_size=32"], device="cpu")
     spec = plan_runs(config)[0]
