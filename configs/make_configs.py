@@ -43,6 +43,22 @@ SIZES = {
 }
 
 
+def _training(steps: int, batch_size: int) -> dict:
+    """The training-loop part of a preset."""
+    return {
+        "batch_size": batch_size,
+        "steps": steps,
+        # One worker: on 2 cores more workers take the training loop's cores (368 vs 584 samples/s with
+        # OMP_NUM_THREADS=1; see experiments/sweep.py CpuShare).
+        "num_workers": 1,
+        "log_freq": 250,
+        "save_freq": steps,
+        "env_eval_freq": steps,
+        "eval": {"n_episodes": 10, "batch_size": 10, "use_async_envs": False},
+        "wandb": {"enable": False},
+    }
+
+
 def preset(env: str, tau: str, size: str) -> dict:
     spec = SIZES[size]
     width, height = spec["image"]
@@ -63,16 +79,7 @@ def preset(env: str, tau: str, size: str) -> dict:
             "image_width": width,
             "image_height": height,
         },
-        "batch_size": batch_size,
-        "steps": steps,
-        # One worker: on 2 cores more workers take the training loop's cores (368 vs 584 samples/s with
-        # OMP_NUM_THREADS=1; see experiments/sweep.py CpuShare).
-        "num_workers": 1,
-        "log_freq": 250,
-        "save_freq": steps,
-        "env_eval_freq": steps,
-        "eval": {"n_episodes": 10, "batch_size": 10, "use_async_envs": False},
-        "wandb": {"enable": False},
+        **_training(steps, batch_size),
     }
 
 
@@ -125,14 +132,7 @@ def peer_preset(policy: str) -> dict:
             "image_width": width,
             "image_height": height,
         },
-        "batch_size": batch_size,
-        "steps": steps,
-        "num_workers": 1,
-        "log_freq": 250,
-        "save_freq": steps,
-        "env_eval_freq": steps,
-        "eval": {"n_episodes": 10, "batch_size": 10, "use_async_envs": False},
-        "wandb": {"enable": False},
+        **_training(steps, batch_size),
     }
 
 
