@@ -85,6 +85,12 @@ class ParamSkillConfig(PreTrainedConfig):
             relative to the current position (tau and absolute positions are left out). The expert's
             velocity depends on that offset alone, which a few training goals already cover in every
             direction, so the control module no longer has to extrapolate to unseen goals.
+        control_image_goal: With `control_relative_goal`, give the control module the offsets from tau to
+            every spatial-softmax keypoint instead of the predicted final position minus the current one
+            (beyond the paper; for pixel tau, which the goal space maps to the keypoints' [-1, 1] image
+            frame). A keypoint that tracks the end effector then makes the goal offset visible in the
+            image, and every frame of every demonstration shows that offset in a new direction, so two
+            training goals on one line suffice; the predicted final pose stays an auxiliary loss only.
         goal_low: Lower corner of the WHOLE goal space, one value per tau dimension.
         goal_high: Upper corner of the whole goal space. Tau is mapped linearly from [goal_low, goal_high]
             to [-1, 1] inside the network. When both are None they are read from the dataset metadata
@@ -159,6 +165,7 @@ class ParamSkillConfig(PreTrainedConfig):
     aux_use_goal: bool = True
     aux_goal_skip: bool = False
     control_relative_goal: bool = False
+    control_image_goal: bool = False
     goal_low: list[float] | None = None
     goal_high: list[float] | None = None
 
@@ -215,6 +222,11 @@ class ParamSkillConfig(PreTrainedConfig):
         for name, value in VISION_PRESETS[self.vision_preset].items():
             if getattr(self, name) is None:
                 setattr(self, name, list(value) if isinstance(value, list) else value)
+        if self.control_image_goal and not (self.control_relative_goal and self.use_goal):
+            raise ValueError(
+                "`control_image_goal` refines `control_relative_goal` and needs tau: pass "
+                "--policy.control_relative_goal=true (and keep --policy.use_goal=true)."
+            )
         if self.lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"`lr_schedule` must be one of {list(LR_SCHEDULES)}, got {self.lr_schedule!r}.")
         if self.loss_preset not in LOSS_PRESETS:
@@ -316,6 +328,11 @@ class ParamSkillConfig(PreTrainedConfig):
                 raise ValueError(
                     f"`goal_low`/`goal_high` have {len(self.goal_low)} entries but tau has {self.goal_dim}."
                 )
+        if self.control_image_goal and self.goal_dim != 2:
+            raise ValueError(
+                f"`control_image_goal` compares tau with image keypoints, so tau must be a pixel position "
+                f"(2 numbers, `paramskill-record --goal-repr pixel`); this one has {self.goal_dim}."
+            )
         if self.action_feature is None or len(self.action_feature.shape) != 1:
             raise ValueError(f"ParamSkill needs a 1-D `{ACTION}` output feature (the EE velocity).")
         if self.state_dim % self.action_dim != 0:

@@ -115,7 +115,10 @@ class ParamSkillNet(nn.Module):
             nn.Linear(goal_dim, action_dim) if (self.use_goal and config.aux_goal_skip) else None
         )
         self.control_relative_goal = config.control_relative_goal
-        if self.control_relative_goal:  # offset to the predicted target + history relative to now
+        self.control_image_goal = config.control_image_goal
+        if self.control_image_goal:  # image offsets from tau to every keypoint + history relative to now
+            control_dim = 2 * n_points + state_dim - action_dim
+        elif self.control_relative_goal:  # offset to the predicted target + history relative to now
             control_dim = n_points + action_dim + state_dim - action_dim
         else:  # the paper: features, position history, tau, predicted final pose
             control_dim = n_points + state_dim + ctrl_goal_dim + action_dim
@@ -175,7 +178,11 @@ class ParamSkillNet(nn.Module):
             d = aux.shape[-1]
             current = state[:, :d]
             past = (state[:, d:].unflatten(-1, (-1, d)) - current.unsqueeze(1)).flatten(1)
-            control_in = [points, aux - current, past]
+            if self.control_image_goal:
+                offsets = (tau.unsqueeze(1) - points.unflatten(-1, (-1, 2))).flatten(1)
+                control_in = [points, offsets, past]
+            else:
+                control_in = [points, aux - current, past]
         else:
             control_in = [points, state] + ([tau] if self.use_goal else []) + [aux]
         velocity = self.control(torch.cat(control_in, dim=-1))

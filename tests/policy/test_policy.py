@@ -404,6 +404,41 @@ def test_goal_relative_control_is_translation_invariant():
     assert not torch.allclose(before, after)
 
 
+def test_image_goal_control_sees_tau_only_relative_to_the_keypoints():
+    policy = _manual_policy(
+        control_relative_goal=True, control_image_goal=True, aux_goal_skip=True, output_init_std=0.5
+    )
+    batch = _synthetic_batch(b=2)
+    rgb, depth, state, goal = _model_inputs(batch)
+    velocity, aux = policy.model(rgb, depth, state, goal)
+    # The predicted final pose is an auxiliary output only: changing it leaves the action alone ...
+    with torch.no_grad():
+        policy.model.aux_goal_skip.bias += 0.5
+    moved_velocity, moved_aux = policy.model(rgb, depth, state, goal)
+    torch.testing.assert_close(moved_velocity, velocity)
+    assert not torch.allclose(moved_aux, aux)
+    # ... while tau still steers it.
+    other_goal = goal + torch.tensor([0.5, -0.3])
+    assert not torch.allclose(policy.model(rgb, depth, state, other_goal)[0], velocity)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ({"control_relative_goal": False}, "refines `control_relative_goal`"),
+        ({"use_goal": False}, "needs tau"),
+    ],
+)
+def test_image_goal_control_needs_relative_control_and_tau(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        ParamSkillConfig(**{"control_relative_goal": True, "control_image_goal": True, **overrides})
+
+
+def test_image_goal_control_needs_a_pixel_tau():
+    with pytest.raises(ValueError, match="pixel position"):
+        _manual_policy(k=9, control_relative_goal=True, control_image_goal=True)
+
+
 def test_aux_goal_skip_makes_aux_affine_in_tau():
     policy = _manual_policy(aux_goal_skip=True, aux_use_goal=False, output_init_std=0.5)
     batch = _synthetic_batch(b=1)
