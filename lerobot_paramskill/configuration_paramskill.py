@@ -85,12 +85,14 @@ class ParamSkillConfig(PreTrainedConfig):
             relative to the current position (tau and absolute positions are left out). The expert's
             velocity depends on that offset alone, which a few training goals already cover in every
             direction, so the control module no longer has to extrapolate to unseen goals.
-        control_image_goal: With `control_relative_goal`, give the control module the offsets from tau to
-            every spatial-softmax keypoint instead of the predicted final position minus the current one
-            (beyond the paper; for pixel tau, which the goal space maps to the keypoints' [-1, 1] image
-            frame). A keypoint that tracks the end effector then makes the goal offset visible in the
-            image, and every frame of every demonstration shows that offset in a new direction, so two
-            training goals on one line suffice; the predicted final pose stays an auxiliary loss only.
+        image_goal_map: Predict the final pose from pixel tau through a learned image -> position map
+            (beyond the paper). A softmax-weighted mean of the keypoints locates the end effector in the
+            image, a linear map M takes it to the EE position, supervised at every frame by the newest
+            position of `observation.state` (weight `locate_weight`), and the final pose is predicted as
+            M(tau): pixel tau and the keypoints share the image's [-1, 1] frame. Every frame shows the end
+            effector somewhere else, so M is determined by two training goals on one line, where a map fit
+            to the goals alone is not. Replaces the auxiliary module (`aux_use_goal`, `aux_goal_skip`
+            are then unused); needs a 2-number tau (`paramskill-record --goal-repr pixel`).
         goal_low: Lower corner of the WHOLE goal space, one value per tau dimension.
         goal_high: Upper corner of the whole goal space. Tau is mapped linearly from [goal_low, goal_high]
             to [-1, 1] inside the network. When both are None they are read from the dataset metadata
@@ -130,6 +132,7 @@ class ParamSkillConfig(PreTrainedConfig):
         l2_weight: Weight of the squared-L2 action loss.
         arccos_weight: Weight of the angle between predicted and target velocity (radians).
         aux_weight: Weight of the squared-L2 auxiliary loss.
+        locate_weight: Weight of the squared-L2 end-effector localisation loss of `image_goal_map`.
         arccos_min_speed: Target speeds below this (m/s, physical units) have no direction and are
             masked out of the arccos term; also the floor of both norms in the cosine.
         arccos_eps: The cosine is clamped to [-1 + eps, 1 - eps] so arccos has finite gradients.
@@ -165,7 +168,7 @@ class ParamSkillConfig(PreTrainedConfig):
     aux_use_goal: bool = True
     aux_goal_skip: bool = False
     control_relative_goal: bool = False
-    control_image_goal: bool = False
+    image_goal_map: bool = False
     goal_low: list[float] | None = None
     goal_high: list[float] | None = None
 
@@ -196,6 +199,7 @@ class ParamSkillConfig(PreTrainedConfig):
     l2_weight: float | None = None
     arccos_weight: float | None = None
     aux_weight: float | None = None
+    locate_weight: float = 1.0
     arccos_min_speed: float = 1e-3
     arccos_eps: float = 1e-6
 
@@ -222,11 +226,8 @@ class ParamSkillConfig(PreTrainedConfig):
         for name, value in VISION_PRESETS[self.vision_preset].items():
             if getattr(self, name) is None:
                 setattr(self, name, list(value) if isinstance(value, list) else value)
-        if self.control_image_goal and not (self.control_relative_goal and self.use_goal):
-            raise ValueError(
-                "`control_image_goal` refines `control_relative_goal` and needs tau: pass "
-                "--policy.control_relative_goal=true (and keep --policy.use_goal=true)."
-            )
+        if self.image_goal_map and not self.use_goal:
+            raise ValueError("`image_goal_map` maps tau to a position: keep --policy.use_goal=true.")
         if self.lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"`lr_schedule` must be one of {list(LR_SCHEDULES)}, got {self.lr_schedule!r}.")
         if self.loss_preset not in LOSS_PRESETS:
@@ -264,7 +265,14 @@ class ParamSkillConfig(PreTrainedConfig):
             )
         if self.softmax_temperature <= 0:
             raise ValueError(f"`softmax_temperature` must be > 0, got {self.softmax_temperature}.")
-        for name in ("l1_weight", "l2_weight", "arccos_weight", "aux_weight", "arccos_min_speed"):
+        for name in (
+            "l1_weight",
+            "l2_weight",
+            "arccos_weight",
+            "aux_weight",
+            "locate_weight",
+            "arccos_min_speed",
+        ):
             if getattr(self, name) < 0:
                 raise ValueError(f"`{name}` must be >= 0, got {getattr(self, name)}.")
         if not 0 < self.arccos_eps < 0.5:
@@ -328,9 +336,9 @@ class ParamSkillConfig(PreTrainedConfig):
                 raise ValueError(
                     f"`goal_low`/`goal_high` have {len(self.goal_low)} entries but tau has {self.goal_dim}."
                 )
-        if self.control_image_goal and self.goal_dim != 2:
+        if self.image_goal_map and self.goal_dim != 2:
             raise ValueError(
-                f"`control_image_goal` compares tau with image keypoints, so tau must be a pixel position "
+                f"`image_goal_map` reads tau as a position in the image, so tau must be a pixel position "
                 f"(2 numbers, `paramskill-record --goal-repr pixel`); this one has {self.goal_dim}."
             )
         if self.action_feature is None or len(self.action_feature.shape) != 1:

@@ -65,8 +65,9 @@ class ParamSkillNet(nn.Module):
     """Vision (conv + spatial softmax), auxiliary and control modules.
 
     Inputs: rgb (B, 3, H, W) in [0, 1]; depth (B, 1, H, W) in millimetres or None; state (B, S) the
-    normalised position history; goal (B, k) raw tau or None. Outputs: (velocity (B, d), aux (B, d)), both
-    in the normalised spaces of action and EE position.
+    normalised position history; goal (B, k) raw tau or None. Outputs: (velocity (B, d), aux (B, d),
+    located (B, d) or None), in the normalised spaces of action and EE position; `located` is the EE
+    position read from the image (`image_goal_map` only).
     """
 
     def __init__(self, config: ParamSkillConfig, state_dim: int, action_dim: int, goal_dim: int):
@@ -110,15 +111,20 @@ class ParamSkillNet(nn.Module):
             self.register_buffer("goal_half_span", half_span, persistent=False)
         aux_goal_dim = goal_dim if (self.use_goal and config.aux_use_goal) else 0
         ctrl_goal_dim = goal_dim if self.use_goal else 0
-        self.aux = _mlp(n_points + aux_goal_dim, [config.aux_hidden_dim], action_dim, config.output_init_std)
-        self.aux_goal_skip = (
-            nn.Linear(goal_dim, action_dim) if (self.use_goal and config.aux_goal_skip) else None
-        )
+        self.image_goal_map = self.use_goal and config.image_goal_map
+        self.aux, self.aux_goal_skip = None, None
+        if self.image_goal_map:
+            # Which keypoints follow the end effector (uniform at first), and the image -> position map.
+            self.ee_keypoint_logits = nn.Parameter(torch.zeros(in_ch))
+            self.image_to_position = nn.Linear(2, action_dim)
+        else:
+            self.aux = _mlp(
+                n_points + aux_goal_dim, [config.aux_hidden_dim], action_dim, config.output_init_std
+            )
+            if self.use_goal and config.aux_goal_skip:
+                self.aux_goal_skip = nn.Linear(goal_dim, action_dim)
         self.control_relative_goal = config.control_relative_goal
-        self.control_image_goal = config.control_image_goal
-        if self.control_image_goal:  # image offsets from tau to every keypoint + history relative to now
-            control_dim = 2 * n_points + state_dim - action_dim
-        elif self.control_relative_goal:  # offset to the predicted target + history relative to now
+        if self.control_relative_goal:  # offset to the predicted target + history relative to now
             control_dim = n_points + action_dim + state_dim - action_dim
         else:  # the paper: features, position history, tau, predicted final pose
             control_dim = n_points + state_dim + ctrl_goal_dim + action_dim
@@ -166,27 +172,30 @@ class ParamSkillNet(nn.Module):
 
     def forward(
         self, rgb: Tensor, depth: Tensor | None, state: Tensor, goal: Tensor | None
-    ) -> tuple[Tensor, Tensor]:
+    ) -> tuple[Tensor, Tensor, Tensor | None]:
         rgb, depth = self.scale_images(rgb, depth)
         points = self.spatial_softmax(self._conv_features(rgb, depth))
         tau = self.normalize_goal(goal) if self.use_goal else None
-        aux = self.aux(torch.cat([points, tau], dim=-1) if self.aux_use_goal else points)
-        if self.aux_goal_skip is not None:
-            aux = aux + self.aux_goal_skip(tau)
+        located = None
+        if self.image_goal_map:
+            weights = torch.softmax(self.ee_keypoint_logits, dim=0).unsqueeze(-1)
+            ee_in_image = (points.unflatten(-1, (-1, 2)) * weights).sum(1)  # (B, 2), the image's frame
+            located = self.image_to_position(ee_in_image)
+            aux = self.image_to_position(tau)
+        else:
+            aux = self.aux(torch.cat([points, tau], dim=-1) if self.aux_use_goal else points)
+            if self.aux_goal_skip is not None:
+                aux = aux + self.aux_goal_skip(tau)
         if self.control_relative_goal:
             # aux and the positions of the history share one normalised frame; the newest comes first.
             d = aux.shape[-1]
             current = state[:, :d]
             past = (state[:, d:].unflatten(-1, (-1, d)) - current.unsqueeze(1)).flatten(1)
-            if self.control_image_goal:
-                offsets = (tau.unsqueeze(1) - points.unflatten(-1, (-1, 2))).flatten(1)
-                control_in = [points, offsets, past]
-            else:
-                control_in = [points, aux - current, past]
+            control_in = [points, aux - current, past]
         else:
             control_in = [points, state] + ([tau] if self.use_goal else []) + [aux]
         velocity = self.control(torch.cat(control_in, dim=-1))
-        return velocity, aux
+        return velocity, aux, located
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -292,7 +301,7 @@ class ParamSkillPolicy(PreTrainedPolicy):
     def reset(self):
         """Nothing to reset: the policy acts on the current observation (history is in the state)."""
 
-    def _run(self, batch: dict[str, Tensor]) -> tuple[Tensor, Tensor]:
+    def _run(self, batch: dict[str, Tensor]) -> tuple[Tensor, Tensor, Tensor | None]:
         cfg = self.config
         depth = batch[cfg.depth_key] if cfg.use_depth else None
         goal = batch[cfg.goal_key] if self.model.use_goal else None
@@ -326,7 +335,7 @@ class ParamSkillPolicy(PreTrainedPolicy):
                 f"The auxiliary target `{cfg.aux_target_key}` is missing from the training batch (keys: "
                 f"{sorted(batch)}); the dataset must contain it (set --policy.aux_target_key)."
             )
-        pred, aux_pred = self._run(batch)
+        pred, aux_pred, located = self._run(batch)
         pred, aux_pred = pred.float(), aux_pred.float()
         target = batch[ACTION].float()
         if target.ndim == 3:  # (B, 1, d) when the dataset applies action_delta_indices=[0]
@@ -351,6 +360,11 @@ class ParamSkillPolicy(PreTrainedPolicy):
             "aux_loss": aux.mean().item(),
             "arccos_valid_frac": valid.float().mean().item(),
         }
+        locate = torch.zeros_like(l1)
+        if located is not None:  # the newest position of the (normalised) state: where the EE is now
+            locate = (located.float() - batch[OBS_STATE][:, : self.config.action_dim].float()).pow(2).sum(-1)
+            per_sample = per_sample + cfg.locate_weight * locate
+            info["locate_loss"] = locate.mean().item()
         if reduction == "none":
             return per_sample, info
         # The arccos term is averaged over the samples where it is defined (moving targets).
@@ -359,6 +373,7 @@ class ParamSkillPolicy(PreTrainedPolicy):
             + cfg.l2_weight * l2.mean()
             + cfg.arccos_weight * arccos.sum() / n_valid
             + cfg.aux_weight * aux.mean()
+            + cfg.locate_weight * locate.mean()
         )
         return loss, info
 

@@ -103,7 +103,7 @@ def test_loss_terms_finite_with_zero_velocity_targets_and_predictions():
         out.weight.zero_()
         out.bias.zero_()
     batch["action"][:2] = torch.tensor([0.1, 0.0, 0.0])
-    pred, _ = policy._run(batch)
+    pred = policy._run(batch)[0]
     assert torch.count_nonzero(pred) == 0
     loss, info = policy.forward(batch)
     assert all(torch.isfinite(torch.tensor(info[k])) for k in LOSS_KEYS)
@@ -214,8 +214,8 @@ def test_aux_without_goal_still_conditions_control():
         batch["observation.images.depth"],
         batch["observation.state"],
     )
-    _, aux = policy.model(rgb, depth, state, batch["observation.goal_param"])
-    _, aux2 = policy.model(rgb, depth, state, other["observation.goal_param"])
+    _, aux, _ = policy.model(rgb, depth, state, batch["observation.goal_param"])
+    _, aux2, _ = policy.model(rgb, depth, state, other["observation.goal_param"])
     assert torch.equal(aux, aux2)
     assert not torch.equal(policy.select_action(batch), policy.select_action(other))
 
@@ -390,53 +390,55 @@ def test_goal_relative_control_is_translation_invariant():
     policy = _manual_policy(control_relative_goal=True, aux_goal_skip=True, output_init_std=0.5)
     batch = _synthetic_batch(b=3)
     rgb, depth, _, goal = _model_inputs(batch)
-    velocity, aux = policy.model(rgb, depth, batch["observation.state"], goal)
+    velocity, aux, _ = policy.model(rgb, depth, batch["observation.state"], goal)
     shift = torch.tensor([0.3, -0.2, 0.1])
     with torch.no_grad():
         policy.model.aux_goal_skip.bias += shift
-    moved_velocity, moved_aux = policy.model(rgb, depth, batch["observation.state"] + shift.repeat(5), goal)
+    moved_velocity, moved_aux, _ = policy.model(
+        rgb, depth, batch["observation.state"] + shift.repeat(5), goal
+    )
     torch.testing.assert_close(moved_aux, aux + shift)
     torch.testing.assert_close(moved_velocity, velocity)
     # The paper's control module sees absolute positions and does move.
     paper = _manual_policy(aux_goal_skip=True, output_init_std=0.5)
-    before, _ = paper.model(rgb, depth, batch["observation.state"], goal)
-    after, _ = paper.model(rgb, depth, batch["observation.state"] + shift.repeat(5), goal)
+    before, _, _ = paper.model(rgb, depth, batch["observation.state"], goal)
+    after, _, _ = paper.model(rgb, depth, batch["observation.state"] + shift.repeat(5), goal)
     assert not torch.allclose(before, after)
 
 
-def test_image_goal_control_sees_tau_only_relative_to_the_keypoints():
-    policy = _manual_policy(
-        control_relative_goal=True, control_image_goal=True, aux_goal_skip=True, output_init_std=0.5
-    )
+def test_image_goal_map_reads_tau_and_the_end_effector_through_one_image_map():
+    policy = _manual_policy(control_relative_goal=True, image_goal_map=True, output_init_std=0.5)
+    model = policy.model
+    assert model.aux is None and model.aux_goal_skip is None
     batch = _synthetic_batch(b=2)
     rgb, depth, state, goal = _model_inputs(batch)
-    velocity, aux = policy.model(rgb, depth, state, goal)
-    # The predicted final pose is an auxiliary output only: changing it leaves the action alone ...
+    velocity, aux, located = model(rgb, depth, state, goal)
+    torch.testing.assert_close(aux, model.image_to_position(model.normalize_goal(goal)))
+    # Moving the map's origin moves the located end effector and the predicted goal together, so the
+    # goal-relative control input (aux - current), and the action, stay put when the state moves too.
+    shift = torch.tensor([0.3, -0.2, 0.1])
     with torch.no_grad():
-        policy.model.aux_goal_skip.bias += 0.5
-    moved_velocity, moved_aux = policy.model(rgb, depth, state, goal)
+        model.image_to_position.bias += shift
+    moved_velocity, moved_aux, moved_located = model(rgb, depth, state + shift.repeat(5), goal)
+    torch.testing.assert_close(moved_aux, aux + shift)
+    torch.testing.assert_close(moved_located, located + shift)
     torch.testing.assert_close(moved_velocity, velocity)
-    assert not torch.allclose(moved_aux, aux)
-    # ... while tau still steers it.
-    other_goal = goal + torch.tensor([0.5, -0.3])
-    assert not torch.allclose(policy.model(rgb, depth, state, other_goal)[0], velocity)
+    # The localisation loss trains it, against the newest position of the state.
+    loss, info = policy.forward(batch)
+    loss.backward()
+    _assert_finite_grads(policy)
+    expected = (moved_located - batch["observation.state"][:, :3]).pow(2).sum(-1).mean()
+    assert info["locate_loss"] == pytest.approx(expected.item(), rel=1e-5)
 
 
-@pytest.mark.parametrize(
-    ("overrides", "message"),
-    [
-        ({"control_relative_goal": False}, "refines `control_relative_goal`"),
-        ({"use_goal": False}, "needs tau"),
-    ],
-)
-def test_image_goal_control_needs_relative_control_and_tau(overrides, message):
-    with pytest.raises(ValueError, match=message):
-        ParamSkillConfig(**{"control_relative_goal": True, "control_image_goal": True, **overrides})
+def test_image_goal_map_needs_tau():
+    with pytest.raises(ValueError, match="use_goal=true"):
+        ParamSkillConfig(image_goal_map=True, use_goal=False)
 
 
-def test_image_goal_control_needs_a_pixel_tau():
+def test_image_goal_map_needs_a_pixel_tau():
     with pytest.raises(ValueError, match="pixel position"):
-        _manual_policy(k=9, control_relative_goal=True, control_image_goal=True)
+        _manual_policy(k=9, image_goal_map=True)
 
 
 def test_aux_goal_skip_makes_aux_affine_in_tau():
