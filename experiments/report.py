@@ -3,9 +3,14 @@
 Every number in the markdown is computed here from results.jsonl (the paper's values are the only others,
 and are labelled as such); the page names the sweep command that produced the runs and how long they took.
 
+With ``--docs``, the results files it read are kept beside the page, in ``<docs folder>/data/<sweep
+folder name>/``, so the page can be regenerated from the repository alone (sweep folders also hold datasets
+and checkpoints, and are not committed).
+
 Example:
     python -m experiments.report outputs/sweep/button2d --docs docs/results.md
     python -m experiments.report outputs/sweep/button2d outputs/sweep/button2d_shift --docs docs/results.md
+    python -m experiments.report docs/data/*  --docs docs/results.md    # again, from the kept copies
     python -m experiments.report outputs/sweep/button2d            # markdown to stdout, figures in <out>
 """
 
@@ -15,6 +20,7 @@ import argparse
 import datetime as dt
 import math
 import shlex
+import shutil
 import statistics
 import sys
 from collections import defaultdict
@@ -23,7 +29,7 @@ from pathlib import Path
 
 from experiments.subsets import informative_subset
 from experiments.sweep import PEERS, RESULTS_FILE, TAUS, load_results
-from experiments.transfer import CONDITIONS, load_transfer
+from experiments.transfer import CONDITIONS, TRANSFER_FILE, load_transfer
 from sim_envs.goals import GRID_3X3, goal_name, parse_goal
 
 FULL = 100.0 - 1e-9  # "100% on all 9 goals"
@@ -579,6 +585,26 @@ def build_report(
     return "\n".join(page)
 
 
+def keep_results(results: list[Path], data_dir: Path) -> list[Path]:
+    """Copy each sweep's results.jsonl (and transfer.jsonl) to ``data_dir/<sweep folder name>/``; returns
+    the kept results files. Sweeps are told apart by folder name, so two of the same name are an error."""
+    names = [path.parent.resolve().name for path in results]
+    if len(set(names)) != len(names):
+        raise ValueError(f"sweep folders must have distinct names to be kept in {data_dir}: {names}")
+    kept = []
+    for path, name in zip(results, names, strict=True):
+        if not path.exists():
+            raise ValueError(f"{path} does not exist: run paramskill-sweep --out {path.parent} first")
+        target = data_dir / name
+        target.mkdir(parents=True, exist_ok=True)
+        for source in (path, path.parent / TRANSFER_FILE):
+            copy = target / source.name
+            if source.exists() and source.resolve() != copy.resolve():
+                shutil.copyfile(source, copy)
+        kept.append(target / path.name)
+    return kept
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = argparse.ArgumentParser(
@@ -610,8 +636,13 @@ def main(argv: list[str] | None = None) -> int:
             prefix = figures.resolve().as_posix() + "/"
     else:
         prefix = figures.as_posix() + "/"
-    command = shlex.join(["python", "-m", "experiments.report", *argv])
     try:
+        if args.docs is not None:
+            results = keep_results(results, args.docs.parent / "data")
+            argv = [*(r.parent.as_posix() for r in results), "--docs", args.docs.as_posix()]
+            if args.figures is not None:
+                argv += ["--figures", args.figures.as_posix()]
+        command = shlex.join(["python", "-m", "experiments.report", *argv])
         markdown = build_report(results, figures, prefix, command)
     except (OSError, ValueError, KeyError) as err:
         print(f"experiments.report: error: {err!r}", file=sys.stderr)

@@ -93,6 +93,10 @@ class ParamSkillConfig(PreTrainedConfig):
             effector somewhere else, so M is determined by two training goals on one line, where a map fit
             to the goals alone is not. Replaces the auxiliary module (`aux_use_goal`, `aux_goal_skip`
             are then unused); needs a 2-number tau (`paramskill-record --goal-repr pixel`).
+        control_sees_features: Feed the spatial-softmax features to the control module (the paper: True).
+            False leaves vision to the final-pose prediction alone: the control module then sees no image,
+            so at an unseen goal, where the end effector stops in a part of the image it never stopped in
+            during training, its input looks like a training goal's.
         goal_low: Lower corner of the WHOLE goal space, one value per tau dimension.
         goal_high: Upper corner of the whole goal space. Tau is mapped linearly from [goal_low, goal_high]
             to [-1, 1] inside the network. When both are None they are read from the dataset metadata
@@ -169,6 +173,7 @@ class ParamSkillConfig(PreTrainedConfig):
     aux_goal_skip: bool = False
     control_relative_goal: bool = False
     image_goal_map: bool = False
+    control_sees_features: bool = True
     goal_low: list[float] | None = None
     goal_high: list[float] | None = None
 

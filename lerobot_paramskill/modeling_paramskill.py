@@ -124,10 +124,13 @@ class ParamSkillNet(nn.Module):
             if self.use_goal and config.aux_goal_skip:
                 self.aux_goal_skip = nn.Linear(goal_dim, action_dim)
         self.control_relative_goal = config.control_relative_goal
+        self.control_sees_features = config.control_sees_features
         if self.control_relative_goal:  # offset to the predicted target + history relative to now
-            control_dim = n_points + action_dim + state_dim - action_dim
+            control_dim = action_dim + state_dim - action_dim
         else:  # the paper: features, position history, tau, predicted final pose
-            control_dim = n_points + state_dim + ctrl_goal_dim + action_dim
+            control_dim = state_dim + ctrl_goal_dim + action_dim
+        if self.control_sees_features:
+            control_dim += n_points
         self.control = _mlp(
             control_dim,
             list(config.control_hidden_dims),
@@ -191,9 +194,11 @@ class ParamSkillNet(nn.Module):
             d = aux.shape[-1]
             current = state[:, :d]
             past = (state[:, d:].unflatten(-1, (-1, d)) - current.unsqueeze(1)).flatten(1)
-            control_in = [points, aux - current, past]
+            control_in = [aux - current, past]
         else:
-            control_in = [points, state] + ([tau] if self.use_goal else []) + [aux]
+            control_in = [state] + ([tau] if self.use_goal else []) + [aux]
+        if self.control_sees_features:
+            control_in.insert(0, points)
         velocity = self.control(torch.cat(control_in, dim=-1))
         return velocity, aux, located
 

@@ -93,6 +93,27 @@ def test_report_markdown_and_figure(results, tmp_path):
     assert "index: above the random median at 1 of 2 k, equal at 1" in text
 
 
+def test_the_docs_keep_their_results_and_regenerate_from_them(results, tmp_path):
+    (results.parent / "transfer.jsonl").write_text("")
+    docs = tmp_path / "docs" / "results.md"
+    assert report.main([str(results.parent), "--docs", str(docs)]) == 0
+    kept = tmp_path / "docs" / "data" / "sweep"
+    assert (kept / "results.jsonl").read_text() == results.read_text()
+    assert (kept / "transfer.jsonl").exists()
+    first = docs.read_text()
+    assert f"python -m experiments.report {kept.as_posix()} --docs {docs.as_posix()}" in first
+    results.unlink()  # the sweep folder is gone: the kept copy is enough
+    assert report.main([str(kept), "--docs", str(docs)]) == 0
+    assert docs.read_text() == first
+
+
+def test_a_missing_sweep_is_an_error_that_writes_nothing(tmp_path, capsys):
+    docs = tmp_path / "docs" / "results.md"
+    assert report.main([str(tmp_path / "nowhere"), "--docs", str(docs)]) == 2
+    assert "run paramskill-sweep --out" in capsys.readouterr().err
+    assert not docs.exists()
+
+
 def test_report_shows_the_wall_time_and_the_transfer_table(results):
     def cond(run_id, tau, condition, overall):
         return {

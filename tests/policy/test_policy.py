@@ -431,6 +431,29 @@ def test_image_goal_map_reads_tau_and_the_end_effector_through_one_image_map():
     assert info["locate_loss"] == pytest.approx(expected.item(), rel=1e-5)
 
 
+@pytest.mark.parametrize("relative", [False, True])
+def test_control_without_features_sees_the_image_only_through_the_predicted_pose(relative):
+    """With control_sees_features=false, two images that give the same final-pose prediction give the same
+    action; with the paper's default they do not."""
+    batch = _synthetic_batch(b=2)
+    rgb, depth, state, goal = _model_inputs(batch)
+    other_rgb = torch.rand_like(rgb)
+    for sees in (False, True):
+        # aux from tau alone (no features), so only the control module could look at the image
+        policy = _manual_policy(
+            control_relative_goal=relative,
+            control_sees_features=sees,
+            aux_goal_skip=True,
+            output_init_std=0.5,
+        )
+        with torch.no_grad():
+            policy.model.aux[-1].weight.zero_()
+        velocity, aux, _ = policy.model(rgb, depth, state, goal)
+        other_velocity, other_aux, _ = policy.model(other_rgb, depth, state, goal)
+        torch.testing.assert_close(other_aux, aux)
+        assert torch.allclose(other_velocity, velocity) is not sees
+
+
 def test_image_goal_map_needs_tau():
     with pytest.raises(ValueError, match="use_goal=true"):
         ParamSkillConfig(image_goal_map=True, use_goal=False)
