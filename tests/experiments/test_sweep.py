@@ -205,6 +205,23 @@ def test_sweep_runs_then_resumes_without_rerunning(tmp_path):
     assert again.names() == ["lerobot-train", "lerobot-eval"]
 
 
+def test_a_run_whose_preset_changed_since_is_trained_again(tmp_path, monkeypatch):
+    fake = FakeLeRobot()
+    FakeSweep(_config(tmp_path, ks=[1], subsets_per_k=1), runner=fake).run()
+    (run_id,) = load_results(tmp_path / "sweep" / "results.jsonl")
+    trained = tmp_path / "sweep" / "runs" / run_id / "train_time.json"
+    assert trained.exists()
+
+    original = sweep_mod.load_preset
+    monkeypatch.setattr(sweep_mod, "load_preset", lambda *a: {**original(*a), "steps": 1234})
+    again = FakeLeRobot()
+    again.recorded = fake.recorded
+    outcome = FakeSweep(_config(tmp_path, ks=[1], subsets_per_k=1), runner=again).run()
+    assert len(outcome.completed) == 1 and again.names() == ["lerobot-train", "lerobot-eval"]
+    (line,) = load_results(tmp_path / "sweep" / "results.jsonl").values()  # the last line wins
+    assert line["preset_config"]["steps"] == 1234
+
+
 @pytest.mark.parametrize(
     ("jobs", "cpus", "threads", "workers"),
     [(1, 2, 1, 1), (2, 2, 1, 0), (3, 2, 1, 0), (1, 8, 6, 2), (2, 8, 3, 1)],
