@@ -4,8 +4,8 @@ Each preset is a partial LeRobot TrainPipelineConfig: the dataset is given on th
 (`--dataset.repo_id=... --dataset.root=...`), recorded with the same env, `--goal-repr` and image size.
 
 - `cpu`: 80x60 images (record with `--image-width 80 --image-height 60`), the CPU vision preset and our
-  changes to the paper's network (goal-relative control inputs, a linear tau -> final-pose path); minutes on
-  a 2-core machine.
+  changes to the paper's network (goal-relative control inputs, a linear tau -> final-pose path, and on the
+  2D grid a control module without image features); minutes on a 2-core machine.
 - `paper`: the paper's network, 160x120 images and 50 epochs of 9 goals x 100 demos; for a GPU.
 - tau variants: `index`, `pixel`, `onehot` (record with that `--goal-repr`) and `ablated` (no goal input,
   the paper's baseline; any recording).
@@ -33,6 +33,10 @@ SIZES = {
         # panel needs 4000 steps of 64 to reach its far corner (80% -> 97% unseen from 3 goals).
         "train": {"button2d": (1000, 32, 2e-3), "button": (4000, 64, 5e-4), "peg": (2000, 64, 5e-4)},
         "network": {"control_relative_goal": True, "aux_goal_skip": True, "aux_use_goal": False},
+        # On the 2D grid the control module does without the image features (vision still predicts the
+        # final pose): 100% on all 9 goals from all 9 with pixel tau, where it reached 44% with them.
+        # The panel and the peg keep them until measured.
+        "network_by_env": {"button2d": {"control_sees_features": False}},
     },
     "paper": {
         "vision_preset": "paper",
@@ -70,6 +74,7 @@ def preset(env: str, tau: str, size: str) -> dict:
             "loss_preset": ENVS[env],
             "use_goal": tau != "ablated",
             **spec["network"],
+            **spec.get("network_by_env", {}).get(env, {}),
             "optimizer_lr": lr,
             "push_to_hub": False,
         },
