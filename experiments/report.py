@@ -190,10 +190,10 @@ def plot_fig5(env: str, variants: list[Variant], path: Path) -> Path:
     ax.set_ylim(-3, 103)
     ax.grid(alpha=0.3)
     ax.set_title(f"{ENV_TITLES.get(env, env)}: generalisation vs training goals")
-    ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
+    # Below the axes: with several variants, a legend inside would hide the lines near 0%.
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, frameon=False)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
+    fig.savefig(path, dpi=130, bbox_inches="tight")
     plt.close(fig)
     return path
 
