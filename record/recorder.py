@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -156,6 +158,32 @@ def _check_root(config: RecordConfig, info: RecordingInfo) -> None:
         )
 
 
+class _StopRequest:
+    """While recording, SIGINT / SIGTERM ask it to stop after the episode under way; a second one stops it
+    at once. A KeyboardInterrupt raised inside LeRobot's writer threads' bookkeeping could leave it waiting
+    on its image queue."""
+
+    def __init__(self):
+        self.requested = False
+        self._saved: dict = {}
+
+    def _handle(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __enter__(self) -> _StopRequest:
+        if threading.current_thread() is threading.main_thread():  # signal handlers live there only
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._saved[sig] = signal.getsignal(sig)
+                signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self._saved.items():
+            signal.signal(sig, handler)
+
+
 def record(config: RecordConfig) -> RecordSummary:
     """Record ``episodes_per_goal`` successful expert episodes for each goal (round-robin over goals)."""
     datasets.disable_progress_bars()  # LeRobot's per-episode `datasets` maps would bury our progress bar
@@ -198,23 +226,27 @@ def record(config: RecordConfig) -> RecordSummary:
     start = time.monotonic()
     bar = tqdm(total=len(todo), desc=f"recording {config.env}", unit="ep", disable=not config.progress)
     try:
-        for goal, k in todo:
-            for attempt in range(MAX_CONSECUTIVE_FAILURES):
-                seed = episode_seed(config.seed, goal, k, attempt)
-                frames, success = rollout(env, expert, goal, seed, config.goal_env_state)
-                if success:
+        with _StopRequest() as stop:
+            for goal, k in todo:
+                if stop.requested:  # finish the episode under way, then commit and stop
+                    summary.interrupted = True
                     break
-                summary.discarded += 1
-            else:
-                raise RuntimeError(
-                    f"The {config.env} expert failed {MAX_CONSECUTIVE_FAILURES} times in a row on goal "
-                    f"{goal_name(goal)}; this is a bug in the expert or the environment."
-                )
-            writer.add_episode(frames)
-            summary.episodes += 1
-            summary.frames += len(frames)
-            bar.update(1)
-            bar.set_postfix(frames=summary.frames, discarded=summary.discarded)
+                for attempt in range(MAX_CONSECUTIVE_FAILURES):
+                    seed = episode_seed(config.seed, goal, k, attempt)
+                    frames, success = rollout(env, expert, goal, seed, config.goal_env_state)
+                    if success:
+                        break
+                    summary.discarded += 1
+                else:
+                    raise RuntimeError(
+                        f"The {config.env} expert failed {MAX_CONSECUTIVE_FAILURES} times in a row on goal "
+                        f"{goal_name(goal)}; this is a bug in the expert or the environment."
+                    )
+                writer.add_episode(frames)
+                summary.episodes += 1
+                summary.frames += len(frames)
+                bar.update(1)
+                bar.set_postfix(frames=summary.frames, discarded=summary.discarded)
     except KeyboardInterrupt:
         summary.interrupted = True
     finally:
