@@ -126,7 +126,7 @@ class ParamSkillNet(nn.Module):
         self.control_relative_goal = config.control_relative_goal
         self.control_sees_features = config.control_sees_features
         if self.control_relative_goal:  # offset to the predicted target + history relative to now
-            control_dim = action_dim + state_dim - action_dim
+            control_dim = action_dim + (state_dim - action_dim)
         else:  # the paper: features, position history, tau, predicted final pose
             control_dim = state_dim + ctrl_goal_dim + action_dim
         if self.control_sees_features:
