@@ -140,7 +140,10 @@ def group_variants(lines: list[dict]) -> dict[str, list[Variant]]:
         groups.setdefault(key, Variant(line["env"], line["tau"], setting)).runs.append(line)
     per_env: dict[str, list[Variant]] = defaultdict(list)
     order = {t: i for i, t in enumerate(TAUS)}
-    for variant in sorted(groups.values(), key=lambda v: (v.env, order.get(v.tau, 99), v.setting)):
+    env_order = {e: i for i, e in enumerate(ENV_TITLES)}  # the paper's order: the 2D grid first
+    for variant in sorted(
+        groups.values(), key=lambda v: (env_order.get(v.env, 99), v.env, order.get(v.tau, 99), v.setting)
+    ):
         per_env[variant.env].append(variant)
     for variants in per_env.values():
         counts = defaultdict(int)
@@ -245,10 +248,11 @@ def _comparison(v: Variant) -> str:
     parts = []
     if "any" in paper:
         parts.append("every subset: " + _verdict(v.lowest_k_every_subset(), paper["any"], v))
-    if "best" in paper:
-        ours = v.lowest_k_informative() if v.has_informative() else v.lowest_k_best_subset()
-        which = "informative subset" if v.has_informative() else "best subset"
-        parts.append(f"{which}: " + _verdict(ours, paper["best"], v))
+    if "best" in paper:  # Table 1 is the best subset; the informative one is said apart where it differs
+        best = v.lowest_k_best_subset()
+        parts.append("best subset: " + _verdict(best, paper["best"], v))
+        if v.has_informative() and (informative := v.lowest_k_informative()) != best:
+            parts.append("informative subset: " + _verdict(informative, paper["best"], v))
     if v.tau == "onehot":
         seen, unseen, n = v.seen_unseen()
         if n:

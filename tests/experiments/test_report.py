@@ -196,12 +196,37 @@ def test_a_shortfall_is_said_so(tmp_path, make_line):
     assert (tmp_path / "fig" / "fig5_button2d.png").exists()
 
 
+def test_table_1_compares_the_best_subset_and_names_an_informative_one_that_differs(tmp_path, make_line):
+    path = tmp_path / "results.jsonl"
+    informative = make_line("index", ["r0c0", "r0c2", "r2c0"], _partial(0.0), subset_index=None)
+    lines = [make_line("index", ["r0c1", "r1c1", "r2c2"], ALL, env="button"), informative]
+    informative["env"] = "button"
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    text = report.build_report(path, tmp_path / "fig", "fig/", "python -m experiments.report x")
+    row = next(r for r in text.splitlines() if r.startswith("| index |") and "6/9 (Table 1)" in r)
+    assert "best subset: better than the paper (3/9 vs 6/9)" in row
+    assert "informative subset: not determined: only k ≤ 3 was run" in row
+
+
 def test_settings_are_kept_apart(tmp_path, make_line):
     lines = [make_line("index", ["r0c0"], steps=500), make_line("index", ["r0c0"], steps=1500)]
     lines[0]["run_id"] += "_a"
     variants = report.group_variants(lines)["button2d"]
     labels = sorted(v.label for v in variants)
     assert labels == ["index (1500 steps, 50 demos)", "index (500 steps, 50 demos)"]
+
+
+def test_environments_come_in_the_papers_order_whatever_the_files_order(tmp_path, make_line):
+    path = tmp_path / "results.jsonl"
+    lines = [make_line("index", GOALS[:3], env=env) for env in ("peg", "button", "button2d")]
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    text = report.build_report(path, tmp_path / "fig", "fig/", "python -m experiments.report x")
+    headings = [h for h in text.splitlines() if h.startswith("## ")]
+    assert headings == [
+        "## 2D button grid (`button2d`)",
+        "## 3D button panel (`button`)",
+        "## peg insertion (`peg`)",
+    ]
 
 
 def test_peers_get_their_own_table_beside_paramskill_on_the_same_goals(results, tmp_path, make_line):
