@@ -193,6 +193,8 @@ def test_a_shortfall_is_said_so(tmp_path, make_line):
     path.write_text("".join(json.dumps(line) + "\n" for line in lines))
     text = report.build_report(path, tmp_path / "fig", "fig/", "python -m experiments.report x")
     assert "**short of the paper** (4/9 vs 2/9)" in text
+    shortfall = text.split("### Short of the paper")[1].split("###")[0]
+    assert "| pixel | 2/9 | 4/9 | 1 | 22.2% | 1 of 1 |" in shortfall  # the k=2 subset r0c0,r0c1: one row
     assert (tmp_path / "fig" / "fig5_button2d.png").exists()
 
 
@@ -206,6 +208,11 @@ def test_table_1_compares_the_best_subset_and_names_an_informative_one_that_diff
     row = next(r for r in text.splitlines() if r.startswith("| index |") and "6/9 (Table 1)" in r)
     assert "best subset: better than the paper (3/9 vs 6/9)" in row
     assert "informative subset: not determined: only k ≤ 3 was run" in row
+
+
+def test_no_shortfall_section_when_the_paper_is_matched(results, tmp_path):
+    text = report.build_report(results, tmp_path / "fig", "fig/", "python -m experiments.report x")
+    assert "### Short of the paper" not in text
 
 
 def test_settings_are_kept_apart(tmp_path, make_line):
