@@ -568,7 +568,9 @@ def peer_section(peer_lines: list[dict], ours: list[dict]) -> str:
         "`observation.environment_state`) and evaluated by the same `lerobot-eval` on all 9 goals. They "
         "see the RGB camera and the EE history; their presets (`configs/button2d_act_cpu.json`, "
         "`configs/button2d_diffusion_cpu.json`) train from scratch with action chunks sized to the 60-step "
-        "episodes. Training speed: samples per second of `lerobot-train` wall time, start-up included.",
+        "episodes. Training speed: samples per second of `lerobot-train` wall time, start-up included. "
+        "The seen column tells learning from generalising: a policy below 100% on its own training goals "
+        "has not finished learning them, whatever its unseen column says.",
         "",
         "| policy | k | training goals | steps x batch | train time | samples/s | seen | unseen | all 9 |",
         "|---|---|---|---|---|---|---|---|---|",
