@@ -173,17 +173,25 @@ def plot_fig5(env: str, variants: list[Variant], path: Path) -> Path:
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, v in enumerate(variants):
         color = colors[i % len(colors)]
+        # Variants at the same success would hide each other's markers: each is moved a little along k.
+        dodge = (i - (len(variants) - 1) / 2) * 0.05
         ks = [k for k in v.ks if v.random_at(k)]
         if ks:
             med = [statistics.median(v.random_at(k)) for k in ks]
             low = [min(v.random_at(k)) for k in ks]
             high = [max(v.random_at(k)) for k in ks]
-            ax.plot(ks, med, "-o", color=color, label=f"{v.label} (median, random subsets)", ms=4)
-            ax.fill_between(ks, low, high, color=color, alpha=0.18, lw=0)
-        inf = [(k, v.informative_at(k)) for k in v.ks if v.informative_at(k) is not None]
+            xs = [k + dodge for k in ks]
+            ax.plot(xs, med, "-o", color=color, label=f"{v.label} (median, random subsets)", ms=4)
+            ax.fill_between(xs, low, high, color=color, alpha=0.18, lw=0)
+        inf = [(k + dodge, v.informative_at(k)) for k in v.ks if v.informative_at(k) is not None]
         if any(k < 9 for k, _ in inf):  # k=9 alone: the whole grid, already on the median line
             ax.plot(
-                *zip(*inf, strict=True), "--s", color=color, label=f"{v.label} (informative subset)", ms=4
+                *zip(*inf, strict=True),
+                "--s",
+                color=color,
+                mfc="none",
+                ms=6,  # hollow: a median shows through
+                label=f"{v.label} (informative subset)",
             )
     ax.axhline(100 / 9, color="grey", ls=":", lw=1, label="one goal of 9 (chance)")
     ax.set_xlabel("number of training goals k (of 9)")
