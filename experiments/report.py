@@ -470,11 +470,12 @@ def span_section(variants: list[Variant]) -> str:
 def shortfall_section(variants: list[Variant]) -> str:
     """Where a variant needs more training goals than the paper's Table 1: what was run at the paper's k,
     and whether those subsets all lie on one line (the reason the span table gives). Empty if none."""
-    rows = []
+    rows, paper_ks = [], set()
     for v in variants:
         paper, ours = v.paper.get("best"), v.lowest_k_best_subset()
         if paper is None or (ours is not None and ours <= paper) or paper not in v.ks:
             continue
+        paper_ks.add(paper)
         runs = v.at(paper)
         on_a_line = sum(not spans_grid(r["subset"]) for r in runs)
         best = max(r["overall"] for r in runs)
@@ -484,21 +485,23 @@ def shortfall_section(variants: list[Variant]) -> str:
         )
     if not rows:
         return ""
-    return "\n".join(
-        [
-            "### Short of the paper: what was run at the paper's number of goals",
-            "",
-            "| variant | *paper: best subset* | ours: best subset | subsets run at the paper's k "
-            "| best of them, all 9 goals | of them on one line |",
-            "|---|---|---|---|---|---|",
-            *rows,
+    lines = [
+        "### Short of the paper: what was run at the paper's number of goals",
+        "",
+        "| variant | *paper: best subset* | ours: best subset | subsets run at the paper's k "
+        "| best of them, all 9 goals | of them on one line |",
+        "|---|---|---|---|---|---|",
+        *rows,
+    ]
+    if 2 in paper_ks:
+        lines += [
             "",
             "Any two goals lie on one line, so at k = 2 every subset is collinear, and the span table "
             "above shows collinear subsets reaching only their own line's goals through the linear goal "
             "path. `image_goal_map` reads the goal's position from the image instead, which a line does not "
             "limit; its row, where present, shows how far that got.",
         ]
-    )
+    return "\n".join(lines)
 
 
 def _informative_vs_random(variants: list[Variant]) -> str:

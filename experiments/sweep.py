@@ -566,19 +566,17 @@ class Sweep:
         plan = plan_runs(self.config)
         done = load_results(self.results_path)
         presets = {key: load_preset(*key) for key in {(s.env, s.tau, s.size) for s in plan}}
-        stale = {
-            spec.run_id
-            for spec in plan
-            if spec.run_id in done
-            and done[spec.run_id].get("preset_config") != presets[spec.env, spec.tau, spec.size]
-        }
-        for spec in plan:  # the preset changed since: train again, from scratch (the last line wins)
-            if spec.run_id in stale:
+        pending = []
+        for spec in plan:
+            if spec.run_id in done:
+                if done[spec.run_id].get("preset_config") == presets[spec.env, spec.tau, spec.size]:
+                    continue
+                # the preset changed since: train again, from scratch (the last line wins)
                 tqdm.write(
                     f"{spec.run_id}: results.jsonl holds it from another version of its preset; rerunning"
                 )
                 shutil.rmtree(self.run_dir(spec), ignore_errors=True)
-        pending = [spec for spec in plan if spec.run_id not in done or spec.run_id in stale]
+            pending.append(spec)
         outcome = SweepOutcome(planned=len(plan), skipped=len(plan) - len(pending))
         print(
             f"sweep {self.config.env}: {len(plan)} runs planned, {outcome.skipped} already in "
